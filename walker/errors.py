@@ -1,0 +1,58 @@
+"""Exception classes and the exit codes the command line maps them to.
+
+Every error that a user can cause (a bad scenario, a bad log path, a model that
+does not compile) is a :class:`WalkerError`; the CLI prints its one-line message
+and exits with :attr:`WalkerError.exit_code`, without a traceback.
+"""
+
+from __future__ import annotations
+
+EXIT_OK = 0
+EXIT_FAILED = 1  # an expectation failed or the robot fell
+EXIT_BAD_INPUT = 2  # bad scenario, bad log path, bad log file, bad model
+EXIT_SIGINT = 130
+EXIT_SIGTERM = 143
+
+
+class WalkerError(Exception):
+    """Base class of the errors walker reports to the user in one line."""
+
+    exit_code = EXIT_BAD_INPUT
+
+
+class ScenarioError(WalkerError):
+    """A scenario file is missing, malformed or holds an invalid value.
+
+    Args:
+        path: The scenario file.
+        key: The dotted key at fault (``"walk.single_support_s"``), or ``None``
+            when the whole file is at fault.
+        message: What is wrong and what is allowed.
+    """
+
+    def __init__(self, path: str, key: str | None, message: str) -> None:
+        self.path = str(path)
+        self.key = key
+        self.message = message
+        where = f"{self.path}: {key}" if key else self.path
+        super().__init__(f"{where}: {message}")
+
+
+class WalkParameterError(WalkerError, ValueError):
+    """Walk parameters (sx, sy, stheta) beyond the robot's reach."""
+
+
+class ConfigError(WalkerError, ValueError):
+    """A configuration dataclass was built with an invalid value."""
+
+
+class ModelError(WalkerError):
+    """The MJCF model failed to compile or lacks a required element."""
+
+
+class LogError(WalkerError):
+    """A log path cannot be written, or a log file cannot be read back."""
+
+
+class ActionError(WalkerError, ValueError):
+    """The gymnasium environment received a NaN, infinite or misshaped action."""
