@@ -1,0 +1,208 @@
+"""The multi-body motion of a pattern, its ZMP from MuJoCo inverse dynamics, and the
+ZMP correction of the cart-table CoM.
+
+1. The pelvis follows the cart CoM with the constant CoM-in-pelvis offset measured at
+   ``home``; the soles follow the pattern; closed-form leg IK gives the joints.
+2. Velocities and accelerations come from central differences of the configurations.
+3. ``mj_inverse`` on a copy of the model with contacts disabled gives, at the free
+   joint, the whole external wrench the ground must supply. Its force part is in the
+   world frame; its torque part is in the pelvis frame about the pelvis origin. Rotated
+   to the world and moved to the floor origin, it gives
+   :math:`p_x = -\\tau_y / f_z`, :math:`p_y = \\tau_x / f_z`.
+4. :func:`walker.planning.pattern.apply_correction` then applies
+   :math:`x := x - A^{-1}(p^* - p_d)`; repeat.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, replace
+
+import mujoco
+import numpy as np
+
+from walker.leg_ik import leg_ik, rot_z
+from walker.model import SIDES, RobotModel
+from walker.planning.pattern import Pattern, StartConstrainedSolver, apply_correction
+
+
+@dataclass(frozen=True)
+class HorizonMotion:
+    """Generalised positions, velocities and accelerations along a horizon.
+
+    Attributes:
+        qpos: Shape (N, nq).
+        qvel: Shape (N, nv).
+        qacc: Shape (N, nv).
+    """
+
+    qpos: np.ndarray
+    qvel: np.ndarray
+    qacc: np.ndarray
+
+
+def pelvis_yaw(left_yaw: np.ndarray, right_yaw: np.ndarray) -> np.ndarray:
+    """Pelvis heading halfway between the feet (circular mean), shape (N,)."""
+    diff = (right_yaw - left_yaw + np.pi) % (2.0 * np.pi) - np.pi
+    return left_yaw + 0.5 * diff
+
+
+class MultibodyZmp:
+    """Evaluates and corrects the multi-body ZMP of patterns for one robot model.
+
+    Args:
+        robot: The robot; its home keyframe defines the CoM-in-pelvis offset.
+        iterations: Correction iterations per pattern.
+        stride: Evaluate the ZMP on every ``stride``-th sample (linear interpolation
+            between); 1 evaluates every sample.
+    """
+
+    def __init__(self, robot: RobotModel, iterations: int = 3, stride: int = 1) -> None:
+        self.robot = robot
+        self.iterations = iterations
+        self.stride = stride
+        self.model = mujoco.MjModel.from_xml_path(str(robot.path))
+        self.model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+        self.data = mujoco.MjData(self.model)
+        robot.reset_home(self.data)
+        pelvis = robot.pelvis_body
+        R = self.data.xmat[pelvis].reshape(3, 3)
+        self.com_in_pelvis_m = R.T @ (self.data.subtree_com[pelvis] - self.data.xpos[pelvis])
+        self.com_height_m = float(self.data.subtree_com[pelvis][2])
+        self.pelvis_height_m = float(self.data.xpos[pelvis][2])
+        self.timing_ms: dict[str, float] = {"ik": 0.0, "inverse_dynamics": 0.0, "solve": 0.0}
+
+    def pelvis_trajectory(self, pattern: Pattern) -> tuple[np.ndarray, np.ndarray]:
+        """Pelvis positions (N, 3) and yaws (N,) that put the CoM on the pattern."""
+        s = pattern.sampled
+        yaw = pelvis_yaw(s.left_foot[:, 3], s.right_foot[:, 3])
+        R = rot_z(yaw)
+        pos = np.empty((len(yaw), 3))
+        pos[:, :2] = pattern.com
+        pos[:, 2] = self.com_height_m
+        pos -= R @ self.com_in_pelvis_m
+        pos[:, 2] = self.pelvis_height_m
+        return pos, yaw
+
+    def motion(self, pattern: Pattern) -> HorizonMotion:
+        """Configurations of the pattern by closed-form leg IK, with central differences.
+
+        One sample before the horizon is built from the executing pattern's CoM
+        (``com_before``) with the feet of sample 0, which are at rest at a regeneration
+        instant (touchdown), so that sample 0 gets a central difference too.
+        """
+        robot, m = self.robot, self.model
+        n, dt = len(pattern.t), pattern.dt_s
+        pos, yaw = self.pelvis_trajectory(pattern)
+        before = pos[0].copy()
+        before[:2] += pattern.com_before - pattern.com[0]
+        pos = np.concatenate([before[None], pos])
+        yaw = np.concatenate([yaw[:1], yaw])
+        R_pelvis = rot_z(yaw)
+        qpos = np.zeros((n + 1, m.nq))
+        qpos[:, robot.root_qpos : robot.root_qpos + 3] = pos
+        qpos[:, robot.root_qpos + 3] = np.cos(0.5 * yaw)
+        qpos[:, robot.root_qpos + 6] = np.sin(0.5 * yaw)
+        feet = {"left": pattern.sampled.left_foot, "right": pattern.sampled.right_foot}
+        for k, side in enumerate(SIDES):
+            leg = robot.leg[side]
+            sole = np.concatenate([feet[side][:1], feet[side]])
+            hip = pos + R_pelvis @ leg.hip_in_pelvis_m
+            ankle = sole[:, :3].copy()
+            ankle[:, 2] += leg.ankle_to_sole_m
+            angles = leg_ik(hip, R_pelvis, ankle, rot_z(sole[:, 3]), leg.thigh_m, leg.shank_m)
+            qpos[:, robot.joint_qpos[6 * k : 6 * k + 6]] = angles
+        # Generalised coordinates minus the quaternion, plus the yaw: the pelvis only
+        # yaws, so d(yaw)/dt is its angular velocity in both world and pelvis frames
+        # (what mj_differentiatePos gives for this motion; checked in the tests).
+        coords = np.delete(qpos, np.s_[robot.root_qpos + 3 : robot.root_qpos + 7], axis=1)
+        coords = np.insert(coords, robot.root_dof + 3, np.zeros((2, n + 1)), axis=1)
+        coords = np.insert(coords, robot.root_dof + 5, np.unwrap(yaw), axis=1)
+        padded = np.concatenate([coords, 2 * coords[-1:] - coords[-2:-1]])
+        qvel = (padded[2:] - padded[:-2]) / (2.0 * dt)
+        qacc = (padded[2:] - 2.0 * padded[1:-1] + padded[:-2]) / (dt * dt)
+        return HorizonMotion(qpos[1:], qvel, qacc)
+
+    def zmp(self, motion: HorizonMotion) -> np.ndarray:
+        """Multi-body ZMP at every sample from ``mj_inverse``, shape (N, 2)."""
+        m, d, robot = self.model, self.data, self.robot
+        n = motion.qpos.shape[0]
+        idx = np.arange(0, n, self.stride)
+        if idx[-1] != n - 1:
+            idx = np.append(idx, n - 1)
+        wrench = np.empty((len(idx), 6))
+        quat = np.empty((len(idx), 4))
+        a = robot.root_dof
+        for j, i in enumerate(idx):
+            d.qpos[:] = motion.qpos[i]
+            d.qvel[:] = motion.qvel[i]
+            d.qacc[:] = motion.qacc[i]
+            mujoco.mj_inverse(m, d)
+            wrench[j] = d.qfrc_inverse[a : a + 6]
+            quat[j] = d.qpos[robot.root_qpos + 3 : robot.root_qpos + 7]
+        pos = motion.qpos[idx, robot.root_qpos : robot.root_qpos + 3]
+        force = wrench[:, :3]
+        yaw = 2.0 * np.arctan2(quat[:, 3], quat[:, 0])
+        torque = np.einsum("nij,nj->ni", rot_z(yaw), wrench[:, 3:])
+        torque_floor = torque + np.cross(pos, force)
+        zmp = np.stack(
+            [-torque_floor[:, 1] / force[:, 2], torque_floor[:, 0] / force[:, 2]], axis=1
+        )
+        if len(idx) == n:
+            return zmp
+        t = np.arange(n)
+        return np.stack([np.interp(t, idx, zmp[:, 0]), np.interp(t, idx, zmp[:, 1])], axis=1)
+
+    def evaluate(self, pattern: Pattern) -> np.ndarray:
+        """Multi-body ZMP p* of a pattern, shape (N, 2), timing IK and inverse dynamics."""
+        t0 = time.perf_counter()
+        motion = self.motion(pattern)
+        t1 = time.perf_counter()
+        zmp = self.zmp(motion)
+        t2 = time.perf_counter()
+        self.timing_ms["ik"] += 1e3 * (t1 - t0)
+        self.timing_ms["inverse_dynamics"] += 1e3 * (t2 - t1)
+        return zmp
+
+    def correct(
+        self, pattern: Pattern, solver: StartConstrainedSolver, report_final: bool = True
+    ) -> Pattern:
+        """Iterate the multi-body correction; record the ZMP error of each iteration.
+
+        Args:
+            pattern: The uncorrected cart-table pattern.
+            solver: Its factored solver.
+            report_final: Evaluate the ZMP once more after the last correction, so the
+                record ends with the corrected error (costs one more evaluation).
+
+        Returns:
+            The corrected pattern with ``correction`` filled: iteration 0 is the
+            uncorrected error.
+        """
+        records: list[dict] = []
+        for iteration in range(self.iterations + 1):
+            if iteration == self.iterations and not report_final:
+                break
+            zmp = self.evaluate(pattern)
+            error_mm = 1e3 * np.linalg.norm(zmp - pattern.zmp_planned, axis=1)
+            records.append(
+                {
+                    "iteration": iteration,
+                    "zmp_error_rms_mm": float(np.sqrt(np.mean(error_mm**2))),
+                    "zmp_error_max_mm": float(np.max(error_mm)),
+                }
+            )
+            if iteration == self.iterations:
+                break
+            t0 = time.perf_counter()
+            pattern = apply_correction(pattern, solver, zmp)
+            self.timing_ms["solve"] += 1e3 * (time.perf_counter() - t0)
+        return replace(pattern, correction=tuple(records))
+
+    def correct_fast(self, pattern: Pattern, solver: StartConstrainedSolver) -> Pattern:
+        """Corrector for the control loop: no final evaluation (nothing reads it)."""
+        return self.correct(pattern, solver, report_final=False)
+
+    def __call__(self, pattern: Pattern, solver: StartConstrainedSolver) -> Pattern:
+        """Corrector hook for :class:`walker.planning.online.OnlinePlanner`."""
+        return self.correct(pattern, solver)

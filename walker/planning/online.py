@@ -1,0 +1,230 @@
+"""Online pattern generation: three future steps regenerated at every step cycle.
+
+:class:`OnlinePlanner` keeps the executing :class:`~walker.planning.pattern.Pattern`.
+At every touchdown (one step cycle) it lands the step, plans the next three footsteps
+from the newest joystick command, and solves a new horizon that starts at the executing
+pattern's CoM position and velocity. Replanning reads as
+``(old pattern, t, new steps) -> new pattern``. An optional corrector (the multi-body
+ZMP correction, which needs MuJoCo) is applied to every new pattern.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from walker.planning.config import WalkConfig
+from walker.planning.footsteps import (
+    Footstep,
+    Side,
+    StepLimits,
+    WalkParameters,
+    next_footstep,
+)
+from walker.planning.pattern import Pattern, StartConstrainedSolver, solve_pattern
+from walker.planning.schedule import build_schedule, midpoint, sample_schedule
+
+HORIZON_STEPS = 3
+Corrector = Callable[[Pattern, StartConstrainedSolver], Pattern]
+
+
+@dataclass(frozen=True)
+class Regeneration:
+    """What one regeneration did (for logs and reports)."""
+
+    t_s: float
+    pattern: Pattern
+    command: WalkParameters | None
+    landed: Footstep | None
+    step_offset_xy: np.ndarray
+    total_ms: float
+
+
+class OnlinePlanner:
+    """Regenerates the pattern at every step cycle from the newest command.
+
+    Args:
+        config: Walk timing and geometry.
+        limits: Reach of one step.
+        left: Initial left sole pose.
+        right: Initial right sole pose.
+        com_xy: Initial CoM (cart) position, at rest.
+        first_swing: The foot that swings first after standing.
+        max_steps: Stop after this many steps (``None``: no limit).
+        corrector: Applied to every new pattern (multi-body correction), or ``None``.
+    """
+
+    def __init__(
+        self,
+        config: WalkConfig,
+        limits: StepLimits,
+        left: Footstep,
+        right: Footstep,
+        com_xy: np.ndarray,
+        first_swing: Side = "left",
+        max_steps: int | None = None,
+        corrector: Corrector | None = None,
+    ) -> None:
+        self.config = config
+        self.limits = limits
+        self.left = left
+        self.right = right
+        self.first_swing: Side = first_swing
+        self.max_steps = max_steps
+        self.corrector = corrector
+        self.steps_taken = 0
+        self.landed: Side | None = None  # None while standing
+        self.closed = True  # feet at stance width, side by side
+        self.pattern: Pattern = self._solve(
+            0.0, [], np.asarray(com_xy, float), np.asarray(com_xy, float), midpoint(left, right)
+        )
+
+    @property
+    def walking(self) -> bool:
+        """True between the first lift-off and the touchdown of the stopping step."""
+        return self.landed is not None or bool(self.pattern.schedule.steps)
+
+    @property
+    def next_touchdown_s(self) -> float | None:
+        """Touchdown time of the step being executed, or ``None`` when standing."""
+        steps = self.pattern.schedule.steps
+        return steps[0].t_touchdown_s if steps else None
+
+    def due(self, t_s: float, command: WalkParameters | None) -> bool:
+        """Whether a regeneration is due at ``t_s``.
+
+        Walking: at the touchdown of the step being executed (every step cycle).
+        Standing: when a walking command arrives, or before the standing horizon ends.
+        """
+        eps = 0.25 * self.config.dt_s
+        touchdown = self.next_touchdown_s
+        if touchdown is not None:
+            return t_s >= touchdown - eps
+        if self._wants_to_walk(command):
+            return True
+        return t_s >= self.pattern.t[-1] - 0.5 * self.config.tail_s
+
+    def _wants_to_walk(self, command: WalkParameters | None) -> bool:
+        if command is None or command.stop:
+            return False
+        return self.max_steps is None or self.steps_taken < self.max_steps
+
+    def future_steps(
+        self, command: WalkParameters | None, step_offset_xy: np.ndarray | None = None
+    ) -> list[Footstep]:
+        """The next three footsteps from the current stance and command.
+
+        A stop command (or the step limit) gives one closing step, then none.
+        ``step_offset_xy`` moves the first of them (capture-point step adjustment).
+        """
+        if self.landed is not None:
+            support = self.left if self.landed == "left" else self.right
+        else:
+            support = self.right if self.first_swing == "left" else self.left
+        steps: list[Footstep] = []
+        remaining = None if self.max_steps is None else self.max_steps - self.steps_taken
+        closed = self.closed
+        for k in range(HORIZON_STEPS):
+            go = self._wants_to_walk(command) and (remaining is None or k < remaining)
+            if go:
+                assert command is not None
+                step = next_footstep(support, command, self.limits)
+            elif closed:
+                break
+            else:
+                step = next_footstep(support, WalkParameters(stop=True), self.limits)
+                closed = True
+            if k == 0 and step_offset_xy is not None:
+                step = self._offset_within_reach(support, step, step_offset_xy)
+            steps.append(step)
+            support = step
+            if not go:
+                break
+        return steps
+
+    def _offset_within_reach(
+        self, support: Footstep, step: Footstep, offset: np.ndarray
+    ) -> Footstep:
+        # Landing position in the support foot's heading frame, clipped to the reach.
+        rel = step.xy + offset - support.xy
+        cs, ss = np.cos(support.yaw_rad), np.sin(support.yaw_rad)
+        fwd = cs * rel[0] + ss * rel[1]
+        lat = -ss * rel[0] + cs * rel[1]
+        sign = 1.0 if step.side == "left" else -1.0
+        fwd = float(np.clip(fwd, self.limits.sx_min_m, self.limits.sx_max_m))
+        lat = sign * float(np.clip(sign * lat, self.limits.sy_min_m, self.limits.sy_max_m))
+        return Footstep(
+            step.side,
+            support.x_m + cs * fwd - ss * lat,
+            support.y_m + ss * fwd + cs * lat,
+            step.yaw_rad,
+        )
+
+    def regenerate(
+        self,
+        t_s: float,
+        command: WalkParameters | None,
+        step_offset_xy: np.ndarray | None = None,
+    ) -> Regeneration:
+        """Land the executing step (if any) and plan three new steps from ``t_s``.
+
+        Args:
+            t_s: Now; the touchdown time of the executing step when walking.
+            command: The newest joystick command (``None``: stand).
+            step_offset_xy: Capture-point offset for the next footstep, world frame.
+
+        Returns:
+            The regeneration record; ``self.pattern`` is the new pattern.
+        """
+        import time
+
+        start = time.perf_counter()
+        old = self.pattern
+        k = old.index(t_s)
+        landed_step: Footstep | None = None
+        steps = old.schedule.steps
+        if steps and abs(steps[0].t_touchdown_s - t_s) <= 0.5 * self.config.dt_s:
+            landed_step = steps[0].step
+            if landed_step.side == "left":
+                self.left = landed_step
+            else:
+                self.right = landed_step
+            self.landed = landed_step.side
+            self.steps_taken += 1
+            self.closed = (
+                abs(np.hypot(*(self.left.xy - self.right.xy)) - self.limits.stance_width_m) < 1e-9
+                and abs(self.left.yaw_rad - self.right.yaw_rad) < 1e-12
+            )
+        new_steps = self.future_steps(command, step_offset_xy)
+        if not new_steps and self.landed is not None:
+            self.landed = None  # the closing step has landed: standing from now on
+        com_now = old.com[k]
+        com_next = old.com[min(k + 1, len(old.com) - 1)]
+        com_before = old.com[k - 1] if k > 0 else old.com_before
+        self.pattern = self._solve(
+            t_s, new_steps, com_now, com_next, old.zmp_planned[k], com_before
+        )
+        total_ms = 1e3 * (time.perf_counter() - start)
+        offset = np.zeros(2) if step_offset_xy is None else np.asarray(step_offset_xy)
+        return Regeneration(t_s, self.pattern, command, landed_step, offset, total_ms)
+
+    def _solve(
+        self,
+        t_s: float,
+        steps: list[Footstep],
+        com_now: np.ndarray,
+        com_next: np.ndarray,
+        zmp_now: np.ndarray,
+        com_before: np.ndarray | None = None,
+    ) -> Pattern:
+        landed = self.landed if steps else None
+        schedule = build_schedule(t_s, self.left, self.right, landed, zmp_now, steps, self.config)
+        sampled = sample_schedule(schedule, self.config)
+        pattern, solver = solve_pattern(
+            schedule, sampled, self.config, com_now, com_next, com_before
+        )
+        if self.corrector is not None:
+            pattern = self.corrector(pattern, solver)
+        return pattern
