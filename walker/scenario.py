@@ -1,0 +1,633 @@
+"""Scenario files: a walk, a joystick timeline, pushes and the limits a run must meet.
+
+A scenario is a TOML file (see ``scenarios/``). :func:`load_scenario` reads one into
+a :class:`Scenario`, a tree of frozen dataclasses holding SI values (angles in
+radians; the file gives them in degrees). Every problem with the file raises
+:class:`~walker.errors.ScenarioError` naming the file, the dotted key at fault
+(``walk.double_support_s``, ``command[2].sx_m``, ``push[0].body``) and what is
+allowed, so the command line can print it in one line.
+
+The dataclasses check their own values on construction and raise
+:class:`~walker.errors.ConfigError`; the parser adds the type checks that only make
+sense for TOML (an ``int`` is a number, a ``bool`` is not) and the file's key names.
+
+Example::
+
+    scenario = load_scenario("scenarios/forward.toml")
+    params = command_at(scenario, t_s=2.0)  # the joystick at t = 2 s, or None
+"""
+
+from __future__ import annotations
+
+import bisect
+import dataclasses
+import difflib
+import math
+import os
+import tomllib
+from collections.abc import Collection, Mapping
+from dataclasses import dataclass
+from typing import Any, Literal
+
+from walker.errors import ConfigError, ScenarioError, WalkParameterError
+from walker.planning.footsteps import Side, StepLimits, WalkParameters
+
+METRICS: tuple[str, ...] = (
+    "zmp_error_rms_mm",
+    "zmp_error_max_mm",
+    "zmp_margin_min_mm",
+    "ft_zmp_rms_mm",
+    "distance_m",
+    "distance_error_ratio",
+    "sim_time_s",
+)
+"""Run metrics an ``[expect]`` table may bound, as ``<metric>_max`` or ``<metric>_min``."""
+
+NO_FALL = "no_fall"
+"""The boolean expectation; it reads ``metrics["fell"]``."""
+
+Bound = Literal["max", "min", "equal"]
+
+
+class _FieldError(ConfigError):
+    """A dataclass field holds an invalid value; ``key`` is relative to the dataclass."""
+
+    def __init__(self, key: str, message: str) -> None:
+        self.key = key
+        self.message = message
+        super().__init__(f"{key}: {message}")
+
+
+def _require(ok: bool, key: str, message: str) -> None:
+    if not ok:
+        raise _FieldError(key, message)
+
+
+def _check_range(
+    key: str,
+    value: float,
+    low: float | None = None,
+    high: float | None = None,
+    *,
+    low_open: bool = False,
+    high_open: bool = False,
+    unit: str = "",
+) -> None:
+    """Raise unless ``value`` is finite and inside the interval given by the bounds."""
+    lo = "-inf" if low is None else f"{low:g}"
+    hi = "inf" if high is None else f"{high:g}"
+    opening = "(" if low_open or low is None else "["
+    closing = ")" if high_open or high is None else "]"
+    interval = f"{opening}{lo}, {hi}{closing}"
+    ok = math.isfinite(value)
+    if ok and low is not None:
+        ok = value > low if low_open else value >= low
+    if ok and high is not None:
+        ok = value < high if high_open else value <= high
+    suffix = f" {unit}" if unit else ""
+    _require(ok, key, f"got {value:g}{suffix}; allowed {interval}{suffix}")
+
+
+@dataclass(frozen=True)
+class WalkSettings:
+    """Timing and geometry of the walk (the ``[walk]`` table).
+
+    Attributes:
+        single_support_s: Duration of single support, :math:`T_{sup}`.
+        double_support_s: Duration of double support between steps, :math:`T_{dbl}`;
+            shorter than ``single_support_s``.
+        initial_double_support_s: Time to shift the ZMP onto the first support foot.
+        step_height_m: Peak height of the swing foot above the floor.
+        com_height_m: Height of the CoM plane, or ``None`` for the model's home height.
+        first_swing: The foot that swings first.
+        max_steps: Steps after which the walk stops (a stop step, then standing), or
+            ``None`` for no limit.
+    """
+
+    single_support_s: float = 0.7
+    double_support_s: float = 0.1
+    initial_double_support_s: float = 1.0
+    step_height_m: float = 0.05
+    com_height_m: float | None = None
+    first_swing: Side = "left"
+    max_steps: int | None = None
+
+    def __post_init__(self) -> None:
+        _check_range("single_support_s", self.single_support_s, 0.0, 2.0, low_open=True, unit="s")
+        _check_range("double_support_s", self.double_support_s, 0.0, 1.0, low_open=True, unit="s")
+        _require(
+            self.double_support_s < self.single_support_s,
+            "double_support_s",
+            f"got {self.double_support_s:g} s; must be shorter than single_support_s "
+            f"= {self.single_support_s:g} s",
+        )
+        _check_range(
+            "initial_double_support_s",
+            self.initial_double_support_s,
+            0.0,
+            5.0,
+            low_open=True,
+            unit="s",
+        )
+        _check_range("step_height_m", self.step_height_m, 0.01, 0.15, unit="m")
+        if self.com_height_m is not None:
+            # Outside this band the legs are either stretched straight or folded flat.
+            _check_range("com_height_m", self.com_height_m, 0.60, 0.78, unit="m")
+        _require(
+            self.first_swing in ("left", "right"),
+            "first_swing",
+            f"got {self.first_swing!r}; allowed 'left' or 'right'",
+        )
+        if self.max_steps is not None:
+            _require(self.max_steps >= 0, "max_steps", f"got {self.max_steps}; allowed >= 0")
+
+    @property
+    def step_s(self) -> float:
+        """Duration of one step, :math:`T_{sup} + T_{dbl}`."""
+        return self.single_support_s + self.double_support_s
+
+
+@dataclass(frozen=True)
+class CommandEvent:
+    """The joystick changes to ``params`` at time ``t_s`` (one ``[[command]]`` entry).
+
+    Attributes:
+        t_s: When the command takes effect, from the start of the run.
+        params: The walk parameters; ``params.stop`` closes the feet and stands.
+    """
+
+    t_s: float
+    params: WalkParameters
+
+    def __post_init__(self) -> None:
+        _check_range("t_s", self.t_s, 0.0, unit="s")
+        try:
+            StepLimits().check(self.params)
+        except WalkParameterError as err:
+            message = str(err)
+            field = message.split(" ", 1)[0]
+            key = {"sx": "sx_m", "sy": "sy_m", "stheta": "stheta_deg"}.get(field, "params")
+            raise _FieldError(key, message) from err
+
+
+@dataclass(frozen=True)
+class Push:
+    """A constant external force on one body for a while (one ``[[push]]`` entry).
+
+    Attributes:
+        body: The MJCF body pushed (at its origin).
+        force_n: The force in the world frame, (x, y, z).
+        t_s: When the push starts.
+        duration_s: How long it lasts.
+    """
+
+    body: str
+    force_n: tuple[float, float, float]
+    t_s: float
+    duration_s: float
+
+    def __post_init__(self) -> None:
+        _require(bool(self.body), "body", "must be a non-empty body name")
+        _require(
+            len(self.force_n) == 3 and all(math.isfinite(f) for f in self.force_n),
+            "force_n",
+            f"got {self.force_n}; must be 3 finite numbers [fx, fy, fz] in N",
+        )
+        _check_range("force_n", self.force_norm_n, high=2000.0, unit="N (norm)")
+        _check_range("t_s", self.t_s, 0.0, unit="s")
+        _check_range("duration_s", self.duration_s, 0.0, 2.0, low_open=True, unit="s")
+
+    @property
+    def force_norm_n(self) -> float:
+        """Magnitude of the force."""
+        return math.sqrt(sum(f * f for f in self.force_n))
+
+    @property
+    def impulse_ns(self) -> float:
+        """Magnitude of the impulse, :math:`\\|F\\| \\Delta t`, in N s."""
+        return self.force_norm_n * self.duration_s
+
+
+@dataclass(frozen=True)
+class StabilizerSettings:
+    """Which parts of the DCM stabilizer run (the ``[stabilizer]`` table).
+
+    Attributes:
+        enabled: Whether the stabilizer runs at all; off, the robot plays the plan open loop.
+        dcm_gain: The DCM feedback gain :math:`k_\\xi`, dimensionless. The DCM error
+            decays only for :math:`k_\\xi > 1`.
+        ankle_damping: Whether ankle torques track the desired ZMP (damping control).
+        step_adjustment: Whether footsteps move when the DCM error grows large.
+    """
+
+    enabled: bool = True
+    dcm_gain: float = 2.0
+    ankle_damping: bool = True
+    step_adjustment: bool = True
+
+    def __post_init__(self) -> None:
+        _check_range("dcm_gain", self.dcm_gain, 1.0, 10.0, low_open=True)
+
+
+@dataclass(frozen=True)
+class Expectation:
+    """One pass/fail limit of the ``[expect]`` table.
+
+    Attributes:
+        metric: A name from :data:`METRICS`, or :data:`NO_FALL`.
+        bound: ``"max"`` (value <= limit), ``"min"`` (value >= limit), or ``"equal"``
+            for :data:`NO_FALL`.
+        limit: The limit; a bool for :data:`NO_FALL` (``True``: the robot must not fall,
+            ``False``: it must fall), a finite number otherwise.
+    """
+
+    metric: str
+    bound: Bound
+    limit: float | bool
+
+    def __post_init__(self) -> None:
+        if self.metric == NO_FALL:
+            _require(
+                self.bound == "equal" and isinstance(self.limit, bool),
+                NO_FALL,
+                "must be a boolean with bound 'equal'",
+            )
+            return
+        _require(self.metric in METRICS, self.metric, f"unknown metric; allowed {METRICS}")
+        _require(self.bound in ("max", "min"), self.key, "bound must be 'max' or 'min'")
+        _require(
+            not isinstance(self.limit, bool) and math.isfinite(self.limit),
+            self.key,
+            f"got {self.limit!r}; must be a finite number",
+        )
+
+    @property
+    def key(self) -> str:
+        """The key in the ``[expect]`` table: ``no_fall`` or ``<metric>_<bound>``."""
+        return NO_FALL if self.metric == NO_FALL else f"{self.metric}_{self.bound}"
+
+    def check(self, metrics: Mapping[str, float | bool]) -> tuple[float | bool, bool]:
+        """Compare a run's metrics against this limit.
+
+        Args:
+            metrics: The run's metrics by name; :data:`NO_FALL` reads ``metrics["fell"]``.
+
+        Returns:
+            ``(value, passed)``. A missing or NaN value fails (the value is then NaN).
+        """
+        if self.metric == NO_FALL:
+            fell = metrics.get("fell")
+            if not isinstance(fell, bool):
+                return math.nan, False
+            return (not fell), (not fell) == self.limit
+        value = metrics.get(self.metric, math.nan)
+        value = math.nan if isinstance(value, bool) else float(value)
+        if math.isnan(value):
+            return value, False
+        passed = value <= self.limit if self.bound == "max" else value >= self.limit
+        return value, passed
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A runnable scenario.
+
+    Attributes:
+        name: Short name, usually the file's stem.
+        description: One or two sentences: what the scenario shows.
+        duration_s: Simulated time of the run.
+        seed: Seed of the run's ``np.random.Generator``.
+        walk: Walk timing and geometry.
+        commands: The joystick timeline, sorted by strictly increasing ``t_s``.
+        pushes: External pushes.
+        stabilizer: Stabilizer switches and gain.
+        expect: Pass/fail limits.
+        text: The raw TOML the scenario was parsed from (logged with the run).
+        path: Where it came from, for messages.
+    """
+
+    name: str
+    description: str
+    duration_s: float
+    seed: int = 0
+    walk: WalkSettings = WalkSettings()
+    commands: tuple[CommandEvent, ...] = ()
+    pushes: tuple[Push, ...] = ()
+    stabilizer: StabilizerSettings = StabilizerSettings()
+    expect: tuple[Expectation, ...] = ()
+    text: str = ""
+    path: str = "<string>"
+
+    def __post_init__(self) -> None:
+        _require(bool(self.name.strip()), "name", "must be a non-empty string")
+        _require(bool(self.description.strip()), "description", "must be a non-empty string")
+        _check_range("duration_s", self.duration_s, 0.0, 3600.0, low_open=True, unit="s")
+        _require(self.seed >= 0, "seed", f"got {self.seed}; allowed an integer >= 0")
+        for i, command in enumerate(self.commands):
+            key = f"command[{i}].t_s"
+            if i > 0:
+                before = self.commands[i - 1].t_s
+                _require(
+                    command.t_s > before,
+                    key,
+                    f"got {command.t_s:g} s; command times must strictly increase "
+                    f"(command[{i - 1}].t_s = {before:g} s)",
+                )
+            _check_range(key, command.t_s, 0.0, self.duration_s, high_open=True, unit="s")
+        for i, push in enumerate(self.pushes):
+            key = f"push[{i}].t_s"
+            _check_range(key, push.t_s, 0.0, self.duration_s, high_open=True, unit="s")
+
+    def without_stabilizer(self) -> Scenario:
+        """A copy with the stabilizer off (``text`` still holds the original TOML)."""
+        return with_overrides(self, stabilizer=dataclasses.replace(self.stabilizer, enabled=False))
+
+
+def with_overrides(scenario: Scenario, **fields: Any) -> Scenario:
+    """A copy of ``scenario`` with some fields replaced (validated again)."""
+    return dataclasses.replace(scenario, **fields)
+
+
+def command_at(scenario: Scenario, t_s: float) -> WalkParameters | None:
+    """The joystick at time ``t_s``: the latest command with ``t_s <= t``, or ``None``."""
+    times = [c.t_s for c in scenario.commands]
+    i = bisect.bisect_right(times, t_s)
+    return scenario.commands[i - 1].params if i else None
+
+
+# --------------------------------------------------------------------------- parsing
+
+_REQUIRED = object()
+
+_TOP_KEYS = (
+    "name",
+    "description",
+    "duration_s",
+    "seed",
+    "walk",
+    "command",
+    "push",
+    "stabilizer",
+    "expect",
+)
+_WALK_KEYS = tuple(f.name for f in dataclasses.fields(WalkSettings))
+_COMMAND_KEYS = ("t_s", "sx_m", "sy_m", "stheta_deg", "stop")
+_PUSH_KEYS = ("body", "force_n", "t_s", "duration_s")
+_STABILIZER_KEYS = tuple(f.name for f in dataclasses.fields(StabilizerSettings))
+_EXPECT_KEYS = (NO_FALL, *(f"{m}_{b}" for m in METRICS for b in ("max", "min")))
+
+
+def _toml_type(value: object) -> str:
+    names = {bool: "boolean", int: "integer", float: "float", str: "string"}
+    names |= {list: "array", dict: "table"}
+    name = names.get(type(value), "date-time")
+    if isinstance(value, bool):
+        return f"boolean {str(value).lower()}"
+    return f"{name} {value!r}" if name in ("integer", "float", "string") else name
+
+
+class _Table:
+    """One TOML table being read: knows its dotted prefix and which keys it allows."""
+
+    def __init__(self, path: str, prefix: str, data: object, allowed: Collection[str]) -> None:
+        self.path = path
+        self.prefix = prefix
+        if not isinstance(data, dict):
+            raise ScenarioError(path, prefix, f"must be a table, got {_toml_type(data)}")
+        self.data: dict[str, object] = data
+        for key in data:
+            if key not in allowed:
+                close = difflib.get_close_matches(key, list(allowed), n=1)
+                hint = f"did you mean '{close[0]}'? " if close else ""
+                raise ScenarioError(
+                    path, self.key(key), f"unknown key; {hint}allowed: {', '.join(allowed)}"
+                )
+
+    def key(self, key: str) -> str:
+        return f"{self.prefix}.{key}" if self.prefix else key
+
+    def error(self, key: str, message: str) -> ScenarioError:
+        return ScenarioError(self.path, self.key(key), message)
+
+    def get(self, key: str, default: object) -> object:
+        if key in self.data:
+            return self.data[key]
+        if default is _REQUIRED:
+            raise self.error(key, "missing required key")
+        return default
+
+    def number(self, key: str, default: object = _REQUIRED) -> Any:
+        value = self.get(key, default)
+        if value is None or value is default:
+            return value
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise self.error(key, f"must be a number, got {_toml_type(value)}")
+        if not math.isfinite(value):
+            raise self.error(key, f"must be a finite number, got {value!r}")
+        return float(value)
+
+    def integer(self, key: str, default: object = _REQUIRED) -> Any:
+        value = self.get(key, default)
+        if value is None or value is default:
+            return value
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise self.error(key, f"must be an integer, got {_toml_type(value)}")
+        return value
+
+    def boolean(self, key: str, default: object = _REQUIRED) -> Any:
+        value = self.get(key, default)
+        if not isinstance(value, bool):
+            raise self.error(key, f"must be true or false, got {_toml_type(value)}")
+        return value
+
+    def string(self, key: str, default: object = _REQUIRED) -> Any:
+        value = self.get(key, default)
+        if not isinstance(value, str):
+            raise self.error(key, f"must be a string, got {_toml_type(value)}")
+        return value
+
+    def array_of_tables(self, key: str) -> list[object]:
+        value = self.get(key, [])
+        if not isinstance(value, list):
+            raise self.error(key, f"must be an array of tables, written [[{key}]]")
+        return value
+
+
+def _build(path: str, prefix: str, cls: type, /, **kwargs: Any) -> Any:
+    """Construct a dataclass, turning its validation error into a keyed ScenarioError."""
+    try:
+        return cls(**kwargs)
+    except _FieldError as err:
+        key = f"{prefix}.{err.key}" if prefix else err.key
+        raise ScenarioError(path, key, err.message) from None
+
+
+def _parse_walk(path: str, data: object) -> WalkSettings:
+    table = _Table(path, "walk", data, _WALK_KEYS)
+    d = WalkSettings()
+    first_swing = table.string("first_swing", d.first_swing)
+    if first_swing not in ("left", "right"):
+        raise table.error("first_swing", f"got {first_swing!r}; allowed 'left' or 'right'")
+    return _build(
+        path,
+        "walk",
+        WalkSettings,
+        single_support_s=table.number("single_support_s", d.single_support_s),
+        double_support_s=table.number("double_support_s", d.double_support_s),
+        initial_double_support_s=table.number(
+            "initial_double_support_s", d.initial_double_support_s
+        ),
+        step_height_m=table.number("step_height_m", d.step_height_m),
+        com_height_m=table.number("com_height_m", None),
+        first_swing=first_swing,
+        max_steps=table.integer("max_steps", None),
+    )
+
+
+def _parse_command(path: str, index: int, data: object) -> CommandEvent:
+    prefix = f"command[{index}]"
+    table = _Table(path, prefix, data, _COMMAND_KEYS)
+    d = WalkParameters()
+    params = WalkParameters(
+        sx_m=table.number("sx_m", d.sx_m),
+        sy_m=table.number("sy_m", d.sy_m),
+        stheta_rad=math.radians(table.number("stheta_deg", 0.0)),
+        stop=table.boolean("stop", False),
+    )
+    return _build(path, prefix, CommandEvent, t_s=table.number("t_s"), params=params)
+
+
+def _parse_push(path: str, index: int, data: object, body_names: Collection[str] | None) -> Push:
+    prefix = f"push[{index}]"
+    table = _Table(path, prefix, data, _PUSH_KEYS)
+    body = table.string("body")
+    if body_names is not None and body not in body_names:
+        raise table.error(
+            "body", f"no body {body!r} in the model; allowed: {', '.join(body_names)}"
+        )
+    force = table.get("force_n", _REQUIRED)
+    if (
+        not isinstance(force, list)
+        or len(force) != 3
+        or any(isinstance(f, bool) or not isinstance(f, (int, float)) for f in force)
+    ):
+        raise table.error("force_n", f"must be 3 numbers [fx, fy, fz] in N, got {force!r}")
+    return _build(
+        path,
+        prefix,
+        Push,
+        body=body,
+        force_n=tuple(float(f) for f in force),
+        t_s=table.number("t_s"),
+        duration_s=table.number("duration_s"),
+    )
+
+
+def _parse_stabilizer(path: str, data: object) -> StabilizerSettings:
+    table = _Table(path, "stabilizer", data, _STABILIZER_KEYS)
+    d = StabilizerSettings()
+    return _build(
+        path,
+        "stabilizer",
+        StabilizerSettings,
+        enabled=table.boolean("enabled", d.enabled),
+        dcm_gain=table.number("dcm_gain", d.dcm_gain),
+        ankle_damping=table.boolean("ankle_damping", d.ankle_damping),
+        step_adjustment=table.boolean("step_adjustment", d.step_adjustment),
+    )
+
+
+def _parse_expect(path: str, data: object) -> tuple[Expectation, ...]:
+    table = _Table(path, "expect", data, _EXPECT_KEYS)
+    expectations = []
+    for key in table.data:
+        if key == NO_FALL:
+            expectations.append(Expectation(NO_FALL, "equal", table.boolean(key)))
+        else:
+            metric, bound = key.rsplit("_", 1)
+            expectations.append(
+                _build(
+                    path, "expect", Expectation, metric=metric, bound=bound, limit=table.number(key)
+                )
+            )
+    return tuple(expectations)
+
+
+def parse_scenario(
+    text: str, path: str = "<string>", body_names: Collection[str] | None = None
+) -> Scenario:
+    """Parse a scenario from TOML text.
+
+    Args:
+        text: The TOML document.
+        path: Where it came from, for error messages.
+        body_names: The model's body names; when given, every push must name one.
+
+    Returns:
+        The validated scenario, keeping ``text`` and ``path``.
+
+    Raises:
+        ScenarioError: The text is not TOML, or a key is unknown, missing, of the wrong
+            type or out of range.
+    """
+    path = str(path)
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise ScenarioError(path, None, f"invalid TOML: {err}") from None
+    top = _Table(path, "", data, _TOP_KEYS)
+    walk = _parse_walk(path, data.get("walk", {}))
+    commands = tuple(
+        _parse_command(path, i, entry) for i, entry in enumerate(top.array_of_tables("command"))
+    )
+    pushes = tuple(
+        _parse_push(path, i, entry, body_names)
+        for i, entry in enumerate(top.array_of_tables("push"))
+    )
+    return _build(
+        path,
+        "",
+        Scenario,
+        name=top.string("name"),
+        description=top.string("description"),
+        duration_s=top.number("duration_s"),
+        seed=top.integer("seed", 0),
+        walk=walk,
+        commands=commands,
+        pushes=pushes,
+        stabilizer=_parse_stabilizer(path, data.get("stabilizer", {})),
+        expect=_parse_expect(path, data.get("expect", {})),
+        text=text,
+        path=path,
+    )
+
+
+def load_scenario(
+    path: str | os.PathLike[str], body_names: Collection[str] | None = None
+) -> Scenario:
+    """Read and parse a scenario file.
+
+    Args:
+        path: The ``.toml`` file.
+        body_names: The model's body names; when given, every push must name one.
+
+    Returns:
+        The validated scenario.
+
+    Raises:
+        ScenarioError: The file is missing, a directory, unreadable, or invalid (see
+            :func:`parse_scenario`).
+    """
+    path = os.fspath(path)
+    if os.path.isdir(path):
+        raise ScenarioError(path, None, "is a directory; expected a scenario .toml file")
+    if not os.path.exists(path):
+        raise ScenarioError(path, None, "no such file; expected a scenario .toml file")
+    try:
+        with open(path, encoding="utf-8") as f:
+            text = f.read()
+    except UnicodeDecodeError as err:
+        raise ScenarioError(path, None, f"not UTF-8 text: {err.reason}") from None
+    except OSError as err:
+        raise ScenarioError(path, None, f"cannot read: {err.strerror}") from None
+    return parse_scenario(text, path, body_names)
