@@ -1,0 +1,86 @@
+"""``walker report`` on a synthetic log (no MuJoCo)."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import pytest
+
+from walker.errors import LogError
+from walker.mcap_log import McapLogWriter, read_log
+from walker.metrics import compute_metrics
+from walker.report import plot_report, report_metrics
+
+SOLE_SIZE_M = (0.24, 0.14)
+METADATA = {"scenario": "", "version": "0", "model_sha256": "0", "sole_size_m": "[0.24, 0.14]"}
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+
+def fake_state(i: int) -> dict:
+    t = 0.01 * i
+    phase = (i // 60) % 3  # double, left, right
+    support = ("double", "left", "right")[phase]
+    contact = {"left": support != "right", "right": support != "left"}
+    x = 0.1 * t
+    return {
+        "t": t,
+        "com": [x, 0.02 * math.sin(3 * t), 0.8],
+        "com_planned": [x, 0.02 * math.sin(3 * t), 0.8],
+        "zmp_reference": [x, 0.0],
+        "zmp_planned": [x, 0.001],
+        "zmp_measured": [x + 0.004, 0.002],
+        "zmp_ft": [x + 0.005, 0.002],
+        "support": support,
+        "contact": contact,
+        "feet": {
+            "left": {"pos": [x, 0.1, 0.0], "yaw": 0.0},
+            "right": {"pos": [x, -0.1, 0.0], "yaw": 0.0},
+        },
+    }
+
+
+@pytest.fixture
+def log_path(tmp_path: Path) -> Path:
+    path = tmp_path / "run.mcap"
+    steps = [
+        {"side": side, "x": 0.1 * k, "y": 0.1 if side == "left" else -0.1, "yaw": 0.0,
+         "t_touchdown": 0.6 * k}
+        for k, side in enumerate(["left", "right", "left", "right"])
+    ]  # fmt: skip
+    with McapLogWriter(path, METADATA) as log:
+        log.event(0.0, "start", "")
+        log.footsteps(0.0, steps, solve_ms=0.3)
+        log.footsteps(1.0, steps[1:], solve_ms=0.2)  # a replan
+        for i in range(300):
+            log.state(fake_state(i))
+        log.event(2.5, "fall", "pelvis below 0.4 m")
+        log.event(2.99, "end", "fall")
+    return path
+
+
+def test_report_metrics_agree_with_compute_metrics(log_path: Path) -> None:
+    log = read_log(log_path)
+    result = report_metrics(log)
+    expected = compute_metrics([fake_state(i) for i in range(300)], SOLE_SIZE_M).as_dict()
+    assert {k: result[k] for k in expected} == expected
+    assert result["fell"] is True
+    assert result["end_reason"] == "fall"
+    assert result["log"] == str(log_path)
+    json.dumps(result)  # the CLI prints it as JSON
+
+
+def test_report_without_sole_size_raises(tmp_path: Path) -> None:
+    path = tmp_path / "run.mcap"
+    with McapLogWriter(path, {"version": "0"}) as log:
+        log.state(fake_state(0))
+    with pytest.raises(LogError, match="sole_size_m"):
+        report_metrics(read_log(path))
+
+
+def test_plot_report_writes_png(log_path: Path, tmp_path: Path) -> None:
+    png_path = tmp_path / "report.png"
+    assert plot_report(read_log(log_path), png_path) == png_path
+    assert png_path.read_bytes()[:8] == PNG_MAGIC
+    assert png_path.stat().st_size > 20_000
