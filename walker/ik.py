@@ -1,0 +1,109 @@
+"""Whole-body IK of the control loop, with mink.
+
+Targets: the pelvis pose (position and yaw, as the book's "pelvis follows the CoM":
+the corrected pattern is the pelvis trajectory that makes the multi-body ZMP match the
+plan, so tracking the pelvis, not a CoM task, reproduces exactly the motion whose ZMP
+was corrected) and both sole poses. The limits are built once here, not on every call
+(``limits=None`` would rebuild them at every solve). The IK state is kinematic: it is
+warm-started from the previous solution every control period.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mink
+import mujoco
+import numpy as np
+
+from walker.model import PELVIS_BODY, SIDES, SOLE_SITE, RobotModel
+
+
+@dataclass(frozen=True)
+class IkResult:
+    """One IK solve.
+
+    Attributes:
+        q_joints: The 12 joint references, in :data:`walker.model.JOINT_NAMES` order.
+        com_world: CoM of the IK configuration (the planned multi-body CoM), (3,).
+        error_m: Largest position error among the pelvis and sole targets.
+    """
+
+    q_joints: np.ndarray
+    com_world: np.ndarray
+    error_m: float
+
+
+def _se3(position: np.ndarray, yaw_rad: float) -> mink.SE3:
+    return mink.SE3.from_rotation_and_translation(
+        mink.SO3.from_z_radians(float(yaw_rad)), np.asarray(position, dtype=float)
+    )
+
+
+class LoopIk:
+    """mink IK from pelvis and sole targets to joint references.
+
+    Args:
+        robot: The robot model (IK runs on its own copy of the model's data).
+        iterations: QP iterations per control period (warm-started).
+        solver: QP solver name for mink.
+    """
+
+    def __init__(self, robot: RobotModel, iterations: int = 2, solver: str = "daqp") -> None:
+        self.robot = robot
+        self.iterations = iterations
+        self.solver = solver
+        self.configuration = mink.Configuration(robot.model)
+        data = mujoco.MjData(robot.model)
+        robot.reset_home(data)
+        self.configuration.update(data.qpos.copy())
+        self.pelvis_task = mink.FrameTask(PELVIS_BODY, "body", position_cost=1.0, orientation_cost=1.0)
+        self.sole_tasks = {
+            side: mink.FrameTask(SOLE_SITE[side], "site", position_cost=1.0, orientation_cost=1.0)
+            for side in SIDES
+        }
+        self.tasks = [self.pelvis_task, *self.sole_tasks.values()]
+        self.limits = [mink.ConfigurationLimit(robot.model)]
+
+    def reset(self, qpos: np.ndarray) -> None:
+        """Warm start from a full configuration."""
+        self.configuration.update(np.asarray(qpos, dtype=float).copy())
+
+    def solve(
+        self,
+        pelvis_world: np.ndarray,
+        pelvis_yaw_rad: float,
+        soles: dict[str, np.ndarray],
+        dt_s: float,
+    ) -> IkResult:
+        """Joint references that put the pelvis and soles on their targets.
+
+        Args:
+            pelvis_world: Pelvis origin, shape (3,).
+            pelvis_yaw_rad: Pelvis heading.
+            soles: Per side, the sole centre x, y, z and yaw, shape (4,).
+            dt_s: The control period (mink's integration step).
+
+        Returns:
+            The joint references, the CoM of the IK configuration and the IK error.
+        """
+        self.pelvis_task.set_target(_se3(pelvis_world, pelvis_yaw_rad))
+        for side in SIDES:
+            pose = soles[side]
+            self.sole_tasks[side].set_target(_se3(pose[:3], pose[3]))
+        config = self.configuration
+        for _ in range(self.iterations):
+            velocity = mink.solve_ik(
+                config, self.tasks, dt_s, self.solver, damping=1e-8, limits=self.limits
+            )
+            config.integrate_inplace(velocity, dt_s)
+        data = config.data
+        error = float(np.linalg.norm(data.xpos[self.robot.pelvis_body] - pelvis_world))
+        for side in SIDES:
+            site = self.robot.sole_site[side]
+            error = max(error, float(np.linalg.norm(data.site_xpos[site] - soles[side][:3])))
+        return IkResult(
+            config.q[self.robot.joint_qpos].copy(),
+            data.subtree_com[self.robot.pelvis_body].copy(),
+            error,
+        )

@@ -1,0 +1,134 @@
+"""The ZMP measured in simulation: from the contact sensors and from the ankle F/T.
+
+Contact sensors (``reduce="netforce"``) give each foot's net contact force in the world
+frame (as the force on the floor, so the ground reaction is its negative) and its CoP.
+On flat ground the ZMP is the CoP of both feet, weighted by their normal forces:
+:math:`p = \\sum_k f_{z,k} r_k / \\sum_k f_{z,k}`.
+
+The ankle F/T sensors measure the wrench that the parent exerts on the foot, in the
+sensor frame, at the ankle joint a height d above the sole. With the foot's own weight
+removed (the sensor carries it too), the ground reaction on the foot about the ankle
+gives the foot's CoP,
+
+.. math::
+
+    p_x = a_x + \\frac{-\\tau_y - f_x d}{f_z}, \\qquad
+    p_y = a_y + \\frac{\\tau_x - f_y d}{f_z},
+
+in the world frame, and the two feet combine weighted by :math:`f_z`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from walker.model import CONTACT_SENSOR, FORCE_SENSOR, SIDES, TORQUE_SENSOR, RobotModel
+
+CONTACT_THRESHOLD_N = 10.0
+
+
+@dataclass(frozen=True)
+class FootMeasurement:
+    """What one foot measures.
+
+    Attributes:
+        in_contact: Normal force above the contact threshold.
+        normal_force_n: Ground reaction along world z (contact sensor).
+        cop_world: CoP from the contact sensor, shape (2,); NaN without contact.
+        ft_normal_force_n: Ground reaction along world z from the F/T sensor.
+        ft_cop_world: CoP from the F/T sensor, shape (2,); NaN without contact.
+    """
+
+    in_contact: bool
+    normal_force_n: float
+    cop_world: np.ndarray
+    ft_normal_force_n: float
+    ft_cop_world: np.ndarray
+
+
+@dataclass(frozen=True)
+class ZmpMeasurement:
+    """The measured ZMP and the per-foot measurements.
+
+    Attributes:
+        zmp_contact: ZMP from the contact sensors, shape (2,), or ``None`` in the air.
+        zmp_ft: ZMP from the ankle F/T sensors, shape (2,), or ``None`` in the air.
+        feet: Per-foot measurements, keyed ``"left"``/``"right"``.
+    """
+
+    zmp_contact: np.ndarray | None
+    zmp_ft: np.ndarray | None
+    feet: dict[str, FootMeasurement]
+
+
+class ZmpSensors:
+    """Reads the ZMP from a simulation's sensors.
+
+    Args:
+        robot: The robot model (addresses, foot masses).
+        threshold_n: Normal force above which a foot counts as in contact.
+    """
+
+    def __init__(self, robot: RobotModel, threshold_n: float = CONTACT_THRESHOLD_N) -> None:
+        self.robot = robot
+        self.threshold_n = threshold_n
+        m = robot.model
+        self.foot_mass_kg = {s: float(m.body_mass[robot.foot_body[s]]) for s in SIDES}
+        self.gravity = np.array(m.opt.gravity)
+
+    def measure(self, data: mujoco.MjData) -> ZmpMeasurement:
+        """Measure the ZMP; ``data`` must have its sensors computed (after mj_step)."""
+        robot = self.robot
+        feet: dict[str, FootMeasurement] = {}
+        for side in SIDES:
+            contact = robot.sensor_data(data, CONTACT_SENSOR[side])
+            found = contact[0] > 0
+            reaction = -contact[1:4]
+            fz = float(reaction[2]) if found else 0.0
+            cop = contact[7:9].copy() if found and fz > 0 else np.full(2, np.nan)
+            ft_fz, ft_cop = self._ft_cop(data, side)
+            feet[side] = FootMeasurement(fz > self.threshold_n, fz, cop, ft_fz, ft_cop)
+        return ZmpMeasurement(
+            self._combine([(f.normal_force_n, f.cop_world) for f in feet.values() if f.in_contact]),
+            self._combine(
+                [
+                    (f.ft_normal_force_n, f.ft_cop_world)
+                    for f in feet.values()
+                    if f.ft_normal_force_n > self.threshold_n
+                ]
+            ),
+            feet,
+        )
+
+    def _ft_cop(self, data: mujoco.MjData, side: str) -> tuple[float, np.ndarray]:
+        robot = self.robot
+        site = robot.ft_site[side]
+        R = data.site_xmat[site].reshape(3, 3)
+        p_world_ankle = data.site_xpos[site]
+        force_on_foot = R @ robot.sensor_data(data, FORCE_SENSOR[side])
+        torque_on_foot = R @ robot.sensor_data(data, TORQUE_SENSOR[side])
+        # Ground reaction = -(parent wrench) - foot weight (quasi-static foot).
+        body = robot.foot_body[side]
+        weight = self.foot_mass_kg[side] * self.gravity
+        r_com = data.xipos[body] - p_world_ankle
+        force = -force_on_foot - weight
+        torque = -torque_on_foot - np.cross(r_com, weight)
+        fz = float(force[2])
+        if fz <= self.threshold_n:
+            return fz, np.full(2, np.nan)
+        # Height of the ankle above the floor plane z = 0.
+        d = float(p_world_ankle[2])
+        px = p_world_ankle[0] + (-torque[1] - force[0] * d) / fz
+        py = p_world_ankle[1] + (torque[0] - force[1] * d) / fz
+        return fz, np.array([px, py])
+
+    @staticmethod
+    def _combine(items: list[tuple[float, np.ndarray]]) -> np.ndarray | None:
+        if not items:
+            return None
+        weights = np.array([w for w, _ in items])
+        points = np.array([p for _, p in items])
+        return (weights[:, None] * points).sum(axis=0) / weights.sum()

@@ -1,0 +1,192 @@
+"""Closing the loop on the measured state: DCM feedback, ankle damping, step adjustment.
+
+* **DCM feedback** (Englsberger et al., Morisawa et al.). With
+  :math:`\\xi = c + \\dot c/\\omega`, command the ZMP
+
+  .. math:: p_{cmd} = p_{ref} + k_\\xi (\\xi_{meas} - \\xi_{ref}), \\qquad k_\\xi > 1,
+
+  clamped to the support polygon shrunk by a margin.
+* **Ankle damping control** (Kajita et al., IROS 2010). Each foot in contact gets a CoP
+  target; its ankle angle offsets follow
+
+  .. math:: \\Delta\\dot\\theta = (\\tau_d - \\tau_m)/D - \\Delta\\theta / T_v,
+
+  where :math:`\\tau_d - \\tau_m = f_z (p_{target} - p_{meas})` is the ankle torque
+  that moves the foot's CoP to its target. A positive ankle pitch pushes the toe down
+  (CoP forward); a positive ankle roll lifts the +y edge (CoP to -y).
+* **Step adjustment**. The part of the DCM error that the ankles cannot absorb grows as
+  :math:`e^{\\omega t}`; at regeneration the next footstep moves by that part at its
+  touchdown time.
+
+Pure numpy: the simulation passes measurements in and applies the outputs.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from walker.errors import ConfigError
+
+
+@dataclass(frozen=True)
+class StabilizerGains:
+    """Gains of the stabilizer.
+
+    Attributes:
+        enabled: Master switch; when false the loop is open (pattern replay).
+        dcm_gain: k_xi (> 1).
+        ankle_damping: Enable the ankle damping control.
+        step_adjustment: Enable capture-point step adjustment.
+        damping_nms: D, ankle damping in N m s/rad.
+        return_time_s: T_v, time constant that returns the ankle offsets to zero.
+        max_ankle_offset_rad: Bound of each ankle offset.
+        polygon_margin_m: p_cmd stays this far inside the support polygon.
+        ankle_reach_m: DCM error the ankles absorb before steps are adjusted.
+        max_step_offset_m: Largest step adjustment.
+    """
+
+    enabled: bool = True
+    dcm_gain: float = 2.0
+    ankle_damping: bool = True
+    step_adjustment: bool = True
+    damping_nms: float = 400.0
+    return_time_s: float = 0.5
+    max_ankle_offset_rad: float = math.radians(6.0)
+    polygon_margin_m: float = 0.02
+    ankle_reach_m: float = 0.025
+    max_step_offset_m: float = 0.15
+
+    def __post_init__(self) -> None:
+        if not self.dcm_gain > 1.0:
+            raise ConfigError(f"StabilizerGains.dcm_gain must be > 1, got {self.dcm_gain}")
+        for name in ("damping_nms", "return_time_s", "max_ankle_offset_rad", "ankle_reach_m"):
+            if not getattr(self, name) > 0:
+                raise ConfigError(f"StabilizerGains.{name} must be positive")
+
+
+def project_into_polygon(point: np.ndarray, polygon: np.ndarray, margin_m: float) -> np.ndarray:
+    """The point itself if it lies ``margin_m`` inside a convex CCW polygon, else the
+    nearest point of the polygon shrunk by ``margin_m`` (approximately: the nearest
+    point on the polygon moved ``margin_m`` towards the centroid)."""
+    if len(polygon) < 3:
+        return np.asarray(point, dtype=float)
+    p = np.asarray(point, dtype=float)
+    centroid = polygon.mean(axis=0)
+    # Shrink by moving every vertex towards the centroid by the margin.
+    shrunk = []
+    for v in polygon:
+        d = centroid - v
+        n = np.linalg.norm(d)
+        shrunk.append(v + d * min(margin_m / n, 0.9) if n > 0 else v)
+    poly = np.array(shrunk)
+    edges = np.roll(poly, -1, axis=0) - poly
+    rel = p - poly
+    cross = edges[:, 0] * rel[:, 1] - edges[:, 1] * rel[:, 0]
+    if np.all(cross >= 0):
+        return p
+    best, best_d = p, np.inf
+    for v, e in zip(poly, edges, strict=True):
+        s = np.clip(np.dot(p - v, e) / max(np.dot(e, e), 1e-12), 0.0, 1.0)
+        q = v + s * e
+        dist = np.linalg.norm(p - q)
+        if dist < best_d:
+            best, best_d = q, dist
+    return best
+
+
+@dataclass(frozen=True)
+class StabilizerOutput:
+    """What the stabilizer commands this control period.
+
+    Attributes:
+        zmp_command: p_cmd, shape (2,).
+        dcm_error: xi_meas - xi_ref, shape (2,).
+        ankle_offsets: Per side (pitch, roll) offsets added to the ankle references.
+    """
+
+    zmp_command: np.ndarray
+    dcm_error: np.ndarray
+    ankle_offsets: dict[str, np.ndarray]
+
+
+class Stabilizer:
+    """DCM feedback with ankle damping control.
+
+    Args:
+        gains: The gains.
+        omega: Pendulum frequency sqrt(g / z_c), 1/s.
+    """
+
+    def __init__(self, gains: StabilizerGains, omega: float) -> None:
+        self.gains = gains
+        self.omega = omega
+        self.offsets = {"left": np.zeros(2), "right": np.zeros(2)}
+
+    def reset(self) -> None:
+        """Zero the ankle offsets."""
+        for v in self.offsets.values():
+            v[:] = 0.0
+
+    def dcm_error(
+        self, com_meas: np.ndarray, vel_meas: np.ndarray, com_ref: np.ndarray, vel_ref: np.ndarray
+    ) -> np.ndarray:
+        """:math:`\\xi_{meas} - \\xi_{ref}` in the ground plane, shape (2,)."""
+        return (com_meas[:2] - com_ref[:2]) + (vel_meas[:2] - vel_ref[:2]) / self.omega
+
+    def update(
+        self,
+        dt_s: float,
+        zmp_planned: np.ndarray,
+        dcm_error: np.ndarray,
+        polygon: np.ndarray,
+        feet: dict[str, tuple[bool, float, np.ndarray, float]],
+        zmp_measured: np.ndarray | None,
+    ) -> StabilizerOutput:
+        """One control period.
+
+        Args:
+            dt_s: Control period.
+            zmp_planned: The plan's ZMP now, shape (2,).
+            dcm_error: From :meth:`dcm_error`.
+            polygon: Planned support polygon (CCW), shape (K, 2).
+            feet: Per side: (in contact, normal force N, measured CoP (2,), sole yaw rad).
+            zmp_measured: Measured total ZMP, or ``None`` in the air.
+
+        Returns:
+            The ZMP command and the ankle offsets to add to the references.
+        """
+        g = self.gains
+        p_cmd = zmp_planned + g.dcm_gain * dcm_error
+        p_cmd = project_into_polygon(p_cmd, polygon, g.polygon_margin_m)
+        shift = None if zmp_measured is None else p_cmd - zmp_measured
+        for side, (contact, fz, cop, yaw) in feet.items():
+            off = self.offsets[side]
+            rate = -off / g.return_time_s
+            if g.ankle_damping and contact and shift is not None and np.all(np.isfinite(cop)):
+                target = cop + shift
+                err_world = target - cop
+                c, s = math.cos(yaw), math.sin(yaw)
+                err_x = c * err_world[0] + s * err_world[1]
+                err_y = -s * err_world[0] + c * err_world[1]
+                rate = rate + np.array([fz * err_x, -fz * err_y]) / g.damping_nms
+            off += rate * dt_s
+            np.clip(off, -g.max_ankle_offset_rad, g.max_ankle_offset_rad, out=off)
+        return StabilizerOutput(
+            p_cmd, dcm_error, {k: v.copy() for k, v in self.offsets.items()}
+        )
+
+    def step_offset(self, dcm_error: np.ndarray, time_to_touchdown_s: float) -> np.ndarray:
+        """Capture-point step adjustment for a footstep landing in the given time.
+
+        Returns:
+            Offset in the world frame, shape (2,); zero within the ankles' reach.
+        """
+        g = self.gains
+        norm = float(np.linalg.norm(dcm_error))
+        if not (g.enabled and g.step_adjustment) or norm <= g.ankle_reach_m:
+            return np.zeros(2)
+        excess = (norm - g.ankle_reach_m) * math.exp(self.omega * time_to_touchdown_s)
+        return dcm_error / norm * min(excess, g.max_step_offset_m)
