@@ -34,10 +34,11 @@ class IkResult:
     error_m: float
 
 
-def _se3(position: np.ndarray, yaw_rad: float) -> mink.SE3:
-    return mink.SE3.from_rotation_and_translation(
-        mink.SO3.from_z_radians(float(yaw_rad)), np.asarray(position, dtype=float)
-    )
+def _se3(
+    position: np.ndarray, yaw_rad: float, roll_rad: float = 0.0, pitch_rad: float = 0.0
+) -> mink.SE3:
+    rotation = mink.SO3.from_rpy_radians(float(roll_rad), float(pitch_rad), float(yaw_rad))
+    return mink.SE3.from_rotation_and_translation(rotation, np.asarray(position, dtype=float))
 
 
 class LoopIk:
@@ -57,7 +58,9 @@ class LoopIk:
         data = mujoco.MjData(robot.model)
         robot.reset_home(data)
         self.configuration.update(data.qpos.copy())
-        self.pelvis_task = mink.FrameTask(PELVIS_BODY, "body", position_cost=1.0, orientation_cost=1.0)
+        self.pelvis_task = mink.FrameTask(
+            PELVIS_BODY, "body", position_cost=1.0, orientation_cost=1.0
+        )
         self.sole_tasks = {
             side: mink.FrameTask(SOLE_SITE[side], "site", position_cost=1.0, orientation_cost=1.0)
             for side in SIDES
@@ -81,7 +84,8 @@ class LoopIk:
         Args:
             pelvis_world: Pelvis origin, shape (3,).
             pelvis_yaw_rad: Pelvis heading.
-            soles: Per side, the sole centre x, y, z and yaw, shape (4,).
+            soles: Per side, the sole centre x, y, z and yaw, shape (4,), optionally
+                followed by roll and pitch (shape (6,)); the plan keeps soles flat.
             dt_s: The control period (mink's integration step).
 
         Returns:
@@ -90,7 +94,8 @@ class LoopIk:
         self.pelvis_task.set_target(_se3(pelvis_world, pelvis_yaw_rad))
         for side in SIDES:
             pose = soles[side]
-            self.sole_tasks[side].set_target(_se3(pose[:3], pose[3]))
+            tilt = pose[4:6] if len(pose) >= 6 else (0.0, 0.0)
+            self.sole_tasks[side].set_target(_se3(pose[:3], pose[3], tilt[0], tilt[1]))
         config = self.configuration
         for _ in range(self.iterations):
             velocity = mink.solve_ik(

@@ -34,6 +34,7 @@ from walker.planning.schedule import SUPPORT_NAMES
 from walker.stabilizer import Stabilizer, StabilizerGains
 
 ANKLE_PITCH, ANKLE_ROLL = 4, 5  # within one leg's six joints (HRP-2 order)
+SETTLE_S = 0.3
 
 
 @dataclass(frozen=True)
@@ -48,6 +49,8 @@ class LoopSettings:
         fall_height_m: Pelvis height below which the robot has fallen.
         fall_tilt_rad: Pelvis tilt beyond which the robot has fallen.
         torque_feedforward: Add inverse-dynamics torques / kp to the servo targets.
+        swing_correction_s: Time constant of the swing-sole height correction (closed
+            loop only; 0 disables it).
     """
 
     control_dt_s: float = 0.005
@@ -57,6 +60,7 @@ class LoopSettings:
     fall_height_m: float = 0.45
     fall_tilt_rad: float = math.radians(40.0)
     torque_feedforward: bool = True
+    swing_correction_s: float = 0.03
 
 
 @dataclass(frozen=True)
@@ -120,13 +124,14 @@ class WalkingSimulation:
         self.ik = LoopIk(robot, iterations=self.loop.ik_iterations)
         self.stabilizer = Stabilizer(gains, walk.omega)
         self.feedforward = TorqueFeedforward(robot) if self.loop.torque_feedforward else None
+        self.weight_n = robot.total_mass_kg * float(-self.model.opt.gravity[2])
         self.joint_residual = np.zeros(len(JOINT_NAMES))
         # Position actuators damp the joint velocity, not its error: leading the target
         # by (kv / kp) * dq_ref turns kp (q_ref - q) - kv dq into a true PD on the error.
         act = robot.actuator
         # A first-order command filter (actuator timeconst) lags a ramp by its time
         # constant: lead by that too.
-        self.velocity_lead_s = (
+        self.velocity_lead_s = 0.9 * (
             -self.model.actuator_biasprm[act, 2] / self.model.actuator_gainprm[act, 0]
             + self.model.actuator_dynprm[act, 0]
         )
@@ -136,6 +141,12 @@ class WalkingSimulation:
     def reset(self) -> None:
         """Back to the ``home`` keyframe, standing, with a fresh planner."""
         self.robot.reset_home(self.data)
+        # Let the contacts settle (the keyframe has the soles exactly at the floor,
+        # unloaded) before the clock starts, so the first samples measure a loaded stance.
+        mujoco.mj_step(self.model, self.data, nstep=int(round(SETTLE_S / self.model.opt.timestep)))
+        self.data.time = 0.0
+        for w in self.data.warning:
+            w.number = 0
         self.ik.reset(self.data.qpos)
         self.stabilizer.reset()
         left, right = stance_footsteps(
@@ -145,13 +156,22 @@ class WalkingSimulation:
         com_xy = self.data.subtree_com[self.robot.pelvis_body][:2].copy()
         corrector = self.multibody.correct_fast
         self.planner = OnlinePlanner(
-            self.walk, self.limits, left, right, com_xy, self.first_swing, self.max_steps,
+            self.walk,
+            self.limits,
+            left,
+            right,
+            com_xy,
+            self.first_swing,
+            self.max_steps,
             corrector=corrector,
         )
         self.fell = False
         self.fall_reason = ""
         self._com_ref_now: np.ndarray | None = None
         self._qpos_hist: list[np.ndarray] = []
+        self._com_ref_vel = np.zeros(3)
+        self._swing_correction = {side: np.zeros(5) for side in SIDES}
+        self._swing_correction_max = np.array([0.01, 0.01, 0.005, 0.02, 0.02])
         self._last_dcm_error = np.zeros(2)
         self.last_measurement: ZmpMeasurement | None = None
         self.ik_error_max_m = 0.0
@@ -208,23 +228,67 @@ class WalkingSimulation:
         pattern = self.planner.pattern
         k = pattern.index(t)
         pelvis, yaw, soles = self._reference(k)
-        if self._com_ref_now is None:
-            self._com_ref_now = self.ik.solve(pelvis, yaw, soles, dt).com_world
-        pelvis_next, yaw_next, soles_next = self._reference(k + 1)
-        ik = self.ik.solve(pelvis_next, yaw_next, soles_next, dt)
-        self.ik_error_max_m = max(self.ik_error_max_m, ik.error_m)
-        com_ref = self._com_ref_now
-        com_ref_vel = (ik.com_world - com_ref) / dt
-        self._com_ref_now = ik.com_world
-
         support = SUPPORT_NAMES[int(pattern.sampled.support[k])]
-        planned_contact = {"left": support in ("double", "left"), "right": support in ("double", "right")}
+        planned_contact = {
+            "left": support in ("double", "left"),
+            "right": support in ("double", "right"),
+        }
         feet_planned = {
             side: {"pos": soles[side][:3], "yaw": float(soles[side][3])} for side in SIDES
         }
         polygon = support_polygon(feet_planned, planned_contact, robot.sole_size_m)
-        dcm_error = self.stabilizer.dcm_error(com, com_vel, com_ref, com_ref_vel)
+        com_ref = self._com_ref_now if self._com_ref_now is not None else com
+        dcm_error = self.stabilizer.dcm_error(com, com_vel, com_ref, self._com_ref_vel)
         self._last_dcm_error = dcm_error
+        zmp_command = pattern.zmp_planned[k].copy()
+        out = None
+        weights_next = self._support_weights(pattern, k + 1)
+        if self.gains.enabled:
+            feet_in = {
+                side: (
+                    meas.feet[side].in_contact,
+                    meas.feet[side].normal_force_n,
+                    meas.feet[side].cop_world,
+                    float(soles[side][3]),
+                )
+                for side in SIDES
+            }
+            weights = self._support_weights(pattern, k)
+            desired = {side: weights[side] * self.weight_n for side in SIDES}
+            out = self.stabilizer.update(
+                dt,
+                pattern.zmp_planned[k],
+                dcm_error,
+                polygon,
+                feet_in,
+                meas.zmp_contact,
+                desired,
+            )
+            zmp_command = out.zmp_command
+
+        pelvis_next, yaw_next, soles_next = self._reference(k + 1)
+        if out is not None:
+            self._update_swing_correction(dt, support, soles, meas)
+            soles_next = {}
+            for side, pose in self._reference(k + 1)[2].items():
+                corr = self._swing_correction[side]
+                soles_next[side] = np.array(
+                    [
+                        pose[0] + corr[0],
+                        pose[1] + corr[1],
+                        pose[2] + corr[2] + out.height_offsets[side],
+                        pose[3],
+                        corr[3],
+                        corr[4],
+                    ]
+                )
+        ik = self.ik.solve(pelvis_next, yaw_next, soles_next, dt)
+        self.ik_error_max_m = max(self.ik_error_max_m, ik.error_m)
+        if self._com_ref_now is None:
+            com_ref = ik.com_world
+        self._com_ref_vel = (ik.com_world - com_ref) / dt
+        self._com_ref_now = ik.com_world
+
         qpos_ref = self.ik.configuration.q.copy()
         hist = self._qpos_hist
         hist.append(qpos_ref)
@@ -239,31 +303,14 @@ class WalkingSimulation:
             mujoco.mj_differentiatePos(self.model, v_prev, dt, hist[-3], hist[-2])
             qacc_ref = (qvel_ref - v_prev) / dt
         q_ref = ik.q_joints + self.joint_residual
+        if out is not None:
+            for j, side in enumerate(SIDES):
+                q_ref[6 * j + ANKLE_PITCH] += out.ankle_offsets[side][0]
+                q_ref[6 * j + ANKLE_ROLL] += out.ankle_offsets[side][1]
         servo_target = q_ref + self.velocity_lead_s * qvel_ref[robot.joint_dof]
         if self.feedforward is not None:
-            weights = self._support_weights(pattern, k + 1)
-            tau_ff = self.feedforward.torques(qpos_ref, qvel_ref, qacc_ref, weights)
+            tau_ff = self.feedforward.torques(qpos_ref, qvel_ref, qacc_ref, weights_next)
             servo_target += self.feedforward.servo_offset(tau_ff)
-        zmp_command = pattern.zmp_planned[k].copy()
-        if self.gains.enabled:
-            feet_in = {
-                side: (
-                    meas.feet[side].in_contact,
-                    meas.feet[side].normal_force_n,
-                    meas.feet[side].cop_world,
-                    float(soles[side][3]),
-                )
-                for side in SIDES
-            }
-            out = self.stabilizer.update(
-                dt, pattern.zmp_planned[k], dcm_error, polygon, feet_in, meas.zmp_contact
-            )
-            zmp_command = out.zmp_command
-            for j, side in enumerate(SIDES):
-                for index, value in ((ANKLE_PITCH, out.ankle_offsets[side][0]),
-                                     (ANKLE_ROLL, out.ankle_offsets[side][1])):
-                    q_ref[6 * j + index] += value
-                    servo_target[6 * j + index] += value
         d.ctrl[robot.actuator] = servo_target
 
         state = self._state_record(
@@ -274,6 +321,39 @@ class WalkingSimulation:
         mujoco.mj_step(self.model, d, nstep=self.substeps)
         self._check_fall()
         return ControlRecord(state, q, q_ref, tau, regeneration)
+
+    def _update_swing_correction(
+        self, dt: float, support: str, soles: dict[str, np.ndarray], meas: ZmpMeasurement
+    ) -> None:
+        """Integrate the swing sole's measured pose error into its IK target.
+
+        Ankle compliance and the stabilizer's ankle offsets tilt the robot by a few
+        milliradians, which lowers and pitches the swing sole by about a millimetre at
+        its heel: with a landing profile that is flat at touchdown, that is tens of
+        milliseconds of early landing. The swing sole's world-frame error (x, y, z,
+        roll, pitch) is integrated into its IK target while it is airborne (time
+        constant ``swing_correction_s``) and released once it is in contact.
+        """
+        tau = self.loop.swing_correction_s
+        for side in SIDES:
+            swinging = support not in ("double", side)
+            corr = self._swing_correction[side]
+            if swinging and not meas.feet[side].in_contact and tau > 0:
+                site = self.robot.sole_site[side]
+                R = self.data.site_xmat[site].reshape(3, 3)
+                yaw = float(soles[side][3])
+                c, s = math.cos(yaw), math.sin(yaw)
+                # Tilt of the sole in its heading frame: roll about x, pitch about y.
+                z_axis = R[:, 2]
+                z_local = np.array([c * z_axis[0] + s * z_axis[1], -s * z_axis[0] + c * z_axis[1]])
+                error = np.empty(5)
+                error[:3] = soles[side][:3] - self.data.site_xpos[site]
+                error[3] = z_local[1]  # roll error: -(measured roll)
+                error[4] = -z_local[0]  # pitch error: -(measured pitch)
+                corr += error * dt / tau
+            else:
+                corr -= corr * min(1.0, dt / 0.05)
+            np.clip(corr, -self._swing_correction_max, self._swing_correction_max, out=corr)
 
     def _support_weights(self, pattern: Any, k: int) -> dict[str, float]:
         """Share of the ground wrench per foot: the support foot, or in double support
@@ -340,7 +420,10 @@ class WalkingSimulation:
         up = d.xmat[robot.pelvis_body].reshape(3, 3)[:, 2]
         tilt = math.acos(max(-1.0, min(1.0, float(up[2]))))
         if z < self.loop.fall_height_m:
-            self.fell, self.fall_reason = True, f"pelvis height {z:.3f} m < {self.loop.fall_height_m} m"
+            self.fell, self.fall_reason = (
+                True,
+                f"pelvis height {z:.3f} m < {self.loop.fall_height_m} m",
+            )
         elif tilt > self.loop.fall_tilt_rad:
             self.fell = True
             self.fall_reason = f"pelvis tilt {math.degrees(tilt):.1f} deg > {math.degrees(self.loop.fall_tilt_rad):.0f} deg"

@@ -14,6 +14,16 @@
   where :math:`\\tau_d - \\tau_m = f_z (p_{target} - p_{meas})` is the ankle torque
   that moves the foot's CoP to its target. A positive ankle pitch pushes the toe down
   (CoP forward); a positive ankle roll lifts the +y edge (CoP to -y).
+* **Foot force difference control** (same paper). In double support, and at every
+  touchdown, the difference of the soles' heights follows the error of the difference
+  of their normal forces,
+
+  .. math:: \Delta\dot z = \frac{(f_L - f_R) - (f_L^d - f_R^d)}{D_z} - \Delta z/T_z,
+
+  applied by raising one sole: the left by dz when dz > 0, the right by -dz otherwise.
+  A foot that lands early or carries more than planned is raised, so that the stiff
+  servos do not slam the weight onto it; no foot is ever lowered below its plan, which
+  would make the next swing land early.
 * **Step adjustment**. The part of the DCM error that the ankles cannot absorb grows as
   :math:`e^{\\omega t}`; at regeneration the next footstep moves by that part at its
   touchdown time.
@@ -46,6 +56,10 @@ class StabilizerGains:
         polygon_margin_m: p_cmd stays this far inside the support polygon.
         ankle_reach_m: DCM error the ankles absorb before steps are adjusted.
         max_step_offset_m: Largest step adjustment.
+        force_difference: Enable the foot force difference control.
+        force_damping_ns_m: D_z, N s/m.
+        force_return_time_s: T_z.
+        max_height_offset_m: Bound of the height difference.
     """
 
     enabled: bool = True
@@ -58,6 +72,10 @@ class StabilizerGains:
     polygon_margin_m: float = 0.02
     ankle_reach_m: float = 0.025
     max_step_offset_m: float = 0.15
+    force_difference: bool = True
+    force_damping_ns_m: float = 6.0e4
+    force_return_time_s: float = 0.3
+    max_height_offset_m: float = 0.01
 
     def __post_init__(self) -> None:
         if not self.dcm_gain > 1.0:
@@ -105,11 +123,13 @@ class StabilizerOutput:
         zmp_command: p_cmd, shape (2,).
         dcm_error: xi_meas - xi_ref, shape (2,).
         ankle_offsets: Per side (pitch, roll) offsets added to the ankle references.
+        height_offsets: Per side, offset added to the sole target height, m.
     """
 
     zmp_command: np.ndarray
     dcm_error: np.ndarray
     ankle_offsets: dict[str, np.ndarray]
+    height_offsets: dict[str, float]
 
 
 class Stabilizer:
@@ -124,11 +144,13 @@ class Stabilizer:
         self.gains = gains
         self.omega = omega
         self.offsets = {"left": np.zeros(2), "right": np.zeros(2)}
+        self.height_difference_m = 0.0
 
     def reset(self) -> None:
-        """Zero the ankle offsets."""
+        """Zero the ankle and height offsets."""
         for v in self.offsets.values():
             v[:] = 0.0
+        self.height_difference_m = 0.0
 
     def dcm_error(
         self, com_meas: np.ndarray, vel_meas: np.ndarray, com_ref: np.ndarray, vel_ref: np.ndarray
@@ -144,6 +166,7 @@ class Stabilizer:
         polygon: np.ndarray,
         feet: dict[str, tuple[bool, float, np.ndarray, float]],
         zmp_measured: np.ndarray | None,
+        desired_force_n: dict[str, float] | None = None,
     ) -> StabilizerOutput:
         """One control period.
 
@@ -154,6 +177,8 @@ class Stabilizer:
             polygon: Planned support polygon (CCW), shape (K, 2).
             feet: Per side: (in contact, normal force N, measured CoP (2,), sole yaw rad).
             zmp_measured: Measured total ZMP, or ``None`` in the air.
+            desired_force_n: Planned normal force per foot (for the force difference
+                control); ``None`` disables it this period.
 
         Returns:
             The ZMP command and the ankle offsets to add to the references.
@@ -174,8 +199,19 @@ class Stabilizer:
                 rate = rate + np.array([fz * err_x, -fz * err_y]) / g.damping_nms
             off += rate * dt_s
             np.clip(off, -g.max_ankle_offset_rad, g.max_ankle_offset_rad, out=off)
+        dz = self.height_difference_m
+        rate = -dz / g.force_return_time_s
+        if g.force_difference and desired_force_n is not None:
+            measured = feet["left"][1] - feet["right"][1]
+            desired = desired_force_n["left"] - desired_force_n["right"]
+            rate += (measured - desired) / g.force_damping_ns_m
+        dz = float(np.clip(dz + rate * dt_s, -g.max_height_offset_m, g.max_height_offset_m))
+        self.height_difference_m = dz
         return StabilizerOutput(
-            p_cmd, dcm_error, {k: v.copy() for k, v in self.offsets.items()}
+            p_cmd,
+            dcm_error,
+            {k: v.copy() for k, v in self.offsets.items()},
+            {"left": max(dz, 0.0), "right": max(-dz, 0.0)},
         )
 
     def step_offset(self, dcm_error: np.ndarray, time_to_touchdown_s: float) -> np.ndarray:
