@@ -131,7 +131,7 @@ class WalkingSimulation:
         act = robot.actuator
         # A first-order command filter (actuator timeconst) lags a ramp by its time
         # constant: lead by that too.
-        self.velocity_lead_s = 0.9 * (
+        self.velocity_lead_s = 0.75 * (
             -self.model.actuator_biasprm[act, 2] / self.model.actuator_gainprm[act, 0]
             + self.model.actuator_dynprm[act, 0]
         )
@@ -426,7 +426,8 @@ class WalkingSimulation:
             )
         elif tilt > self.loop.fall_tilt_rad:
             self.fell = True
-            self.fall_reason = f"pelvis tilt {math.degrees(tilt):.1f} deg > {math.degrees(self.loop.fall_tilt_rad):.0f} deg"
+            limit = math.degrees(self.loop.fall_tilt_rad)
+            self.fall_reason = f"pelvis tilt {math.degrees(tilt):.1f} deg > {limit:.0f} deg"
 
     def warnings(self) -> dict[str, int]:
         """MuJoCo warnings raised so far, by name (empty when none)."""

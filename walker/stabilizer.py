@@ -18,7 +18,7 @@
   touchdown, the difference of the soles' heights follows the error of the difference
   of their normal forces,
 
-  .. math:: \Delta\dot z = \frac{(f_L - f_R) - (f_L^d - f_R^d)}{D_z} - \Delta z/T_z,
+  .. math:: \\Delta\\dot z = \\frac{(f_L - f_R) - (f_L^d - f_R^d)}{D_z} - \\Delta z/T_z,
 
   applied by raising one sole: the left by dz when dz > 0, the right by -dz otherwise.
   A foot that lands early or carries more than planned is raised, so that the stiff

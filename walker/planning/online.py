@@ -24,7 +24,7 @@ from walker.planning.footsteps import (
     next_footstep,
 )
 from walker.planning.pattern import Pattern, StartConstrainedSolver, solve_pattern
-from walker.planning.schedule import build_schedule, midpoint, sample_schedule
+from walker.planning.schedule import build_schedule, sample_schedule
 
 HORIZON_STEPS = 3
 Corrector = Callable[[Pattern, StartConstrainedSolver], Pattern]
@@ -78,7 +78,7 @@ class OnlinePlanner:
         self.landed: Side | None = None  # None while standing
         self.closed = True  # feet at stance width, side by side
         self.pattern: Pattern = self._solve(
-            0.0, [], np.asarray(com_xy, float), np.asarray(com_xy, float), midpoint(left, right)
+            0.0, [], np.asarray(com_xy, float), np.asarray(com_xy, float), np.asarray(com_xy, float)
         )
 
     @property
