@@ -1,0 +1,310 @@
+"""The ``walker`` command line.
+
+Subcommands:
+
+* ``walker run SCENARIO``: simulate a scenario in closed loop, log it to MCAP and check
+  its expectations;
+* ``walker plan SCENARIO``: generate the scenario's walking pattern offline (no
+  physics), with the multi-body correction, and report its timings;
+* ``walker report LOG``: recompute a run's metrics (and a figure) from its log.
+
+Exit codes: 0 passed, 1 an expectation failed or the robot fell, 2 bad input (one line
+``walker: error: <message>`` on stderr; ``--debug`` adds the traceback), 130 after
+SIGINT, 143 after SIGTERM.
+
+Heavy modules (MuJoCo, matplotlib) are imported inside the subcommands, so that
+``--help`` and ``--version`` are instant and ``MUJOCO_GL`` can still be chosen before
+MuJoCo loads.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import traceback
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import walker
+from walker.errors import EXIT_FAILED, EXIT_OK, EXIT_SIGINT, EXIT_SIGTERM, WalkerError
+
+_EXIT_BY_END = {"sigint": EXIT_SIGINT, "sigterm": EXIT_SIGTERM}
+
+
+def _print_json(obj: Any) -> None:
+    json.dump(obj, sys.stdout, allow_nan=False)
+    sys.stdout.write("\n")
+    sys.stdout.flush()
+
+
+def _format(value: Any) -> str:
+    if value is None:
+        return "n/a"
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        if math.isnan(value):
+            return "n/a"
+        return f"{value:.4g}" if abs(value) < 1e4 else f"{value:.0f}"
+    return str(value)
+
+
+def _table(rows: Sequence[Sequence[str]]) -> str:
+    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
+    lines = ["  ".join(cell.ljust(w) for cell, w in zip(row, widths, strict=True)) for row in rows]
+    return "\n".join(line.rstrip() for line in lines)
+
+
+def _default_gl_for_video() -> None:
+    """Offscreen rendering on a headless Linux machine: EGL unless told otherwise.
+
+    MuJoCo reads ``MUJOCO_GL`` when it is imported, so this runs before any import of
+    it. Set ``MUJOCO_GL=osmesa`` for software rendering where EGL is missing.
+    """
+    if sys.platform.startswith("linux") and not os.environ.get("MUJOCO_GL"):
+        if not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
+            os.environ["MUJOCO_GL"] = "egl"
+
+
+def _import_mujoco() -> None:
+    """Import MuJoCo, turning a broken ``MUJOCO_GL`` backend into a one-line error.
+
+    MuJoCo loads its GL backend on import: ``MUJOCO_GL=osmesa`` without libOSMesa, for
+    example, fails inside PyOpenGL before any walker code runs.
+    """
+    try:
+        import mujoco  # noqa: F401
+    except Exception as exc:
+        gl = os.environ.get("MUJOCO_GL")
+        backend = f" with MUJOCO_GL={gl}" if gl else ""
+        raise WalkerError(f"cannot import MuJoCo{backend}: {type(exc).__name__}: {exc}") from exc
+
+
+# ------------------------------------------------------------------------------ run
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    if args.video is not None:
+        _default_gl_for_video()
+    _import_mujoco()
+    from walker.model import RobotModel
+    from walker.runner import run_scenario
+    from walker.scenario import load_scenario
+
+    robot = RobotModel()
+    scenario = load_scenario(args.scenario, robot.body_names)
+    result = run_scenario(
+        scenario,
+        robot=robot,
+        log_path=args.log,
+        stabilizer=False if args.no_stabilizer else None,
+        progress=sys.stderr.isatty(),
+        video_path=args.video,
+    )
+    out = result.as_dict()
+    if args.json:
+        _print_json(out)
+    else:
+        print(_run_summary(out))
+    if result.end_reason in _EXIT_BY_END:
+        return _EXIT_BY_END[result.end_reason]
+    return EXIT_OK if result.passed else EXIT_FAILED
+
+
+def _run_summary(result: dict[str, Any]) -> str:
+    verdict = "PASSED" if result["passed"] else "FAILED"
+    head = (
+        f"{result['scenario']}: {verdict} (end: {result['end_reason']}, "
+        f"{_format(result['sim_time_s'])} s simulated in {_format(result['wall_time_s'])} s, "
+        f"stabilizer {'on' if result['stabilizer'] else 'off'})"
+    )
+    rows = [("metric", "value", "limit", "result")]
+    for e in result["expectations"]:
+        name = e["name"]
+        bound = "<=" if name.endswith("_max") else ">=" if name.endswith("_min") else "=="
+        rows.append(
+            (
+                name,
+                _format(e["value"]),
+                f"{bound} {_format(e['limit'])}",
+                "pass" if e["passed"] else "FAIL",
+            )
+        )
+    rows.append(("fell", _format(result["fell"]), "", "FAIL" if result["fell"] else ""))
+    for name in (
+        "zmp_error_rms_mm", "zmp_error_max_mm", "zmp_margin_min_mm", "ft_zmp_rms_mm",
+        "distance_m", "distance_planned_m", "distance_error_ratio", "steps",
+        "max_step_offset_m", "ik_error_max_mm", "regeneration_ms_median",
+    ):  # fmt: skip
+        rows.append((name, _format(result[name]), "", ""))
+    lines = [head, _table(rows)]
+    if result["warnings"]:
+        warnings = ", ".join(f"{k} x{v}" for k, v in result["warnings"].items())
+        lines.append(f"MuJoCo warnings: {warnings}")
+    lines.append(f"log: {result['log']}")
+    return "\n".join(lines)
+
+
+# ------------------------------------------------------------------------------ plan
+
+
+def _cmd_plan(args: argparse.Namespace) -> int:
+    _import_mujoco()
+    from walker.model import RobotModel
+    from walker.runner import check_output_path, plan_scenario
+    from walker.scenario import load_scenario
+
+    robot = RobotModel()
+    scenario = load_scenario(args.scenario, robot.body_names)
+    if args.plot is not None:
+        check_output_path(Path(args.plot), "plot")
+    plan = plan_scenario(scenario, robot=robot)
+    plot = None
+    if args.plot is not None:
+        from walker.plan_plot import plot_plan
+
+        plot = str(plot_plan(plan, args.plot, robot.sole_size_m))
+    if args.json:
+        out = plan.as_dict()
+        if plot is not None:
+            out["plot"] = plot
+        _print_json(out)
+        return EXIT_OK
+    corr = plan.correction
+    lines = [
+        f"{plan.scenario}: {plan.steps} steps in {plan.duration_s:g} s, "
+        f"z_c = {plan.com_height_m:.3f} m",
+        f"CoM solve (cart-table): median {plan.solve_ms:.3f} ms per regeneration; "
+        f"three-step horizon alone {plan.cart_table_3steps_us:.0f} us",
+        f"three-step regeneration with multi-body correction: median "
+        f"{_format(plan.regeneration_ms)} ms",
+        f"largest start adjustment of the ZMP: {plan.adjustment_max_mm:.1f} mm",
+    ]
+    if corr:
+        rows = [("iteration", "ZMP error RMS (mm)", "max (mm)")]
+        rows += [
+            (str(c["iteration"]), f"{c['zmp_error_rms_mm']:.3f}", f"{c['zmp_error_max_mm']:.3f}")
+            for c in corr
+        ]
+        lines.append("multi-body correction of the first three-step regeneration:")
+        lines.append(_table(rows))
+    if plot is not None:
+        lines.append(f"plot: {plot}")
+    print("\n".join(lines))
+    return EXIT_OK
+
+
+# ------------------------------------------------------------------------------ report
+
+
+def _cmd_report(args: argparse.Namespace) -> int:
+    from walker.mcap_log import read_log
+    from walker.report import plot_report, report_metrics
+    from walker.runner import check_output_path
+
+    if args.plot is not None:
+        check_output_path(Path(args.plot), "plot")
+    log = read_log(args.log)
+    metrics = report_metrics(log)
+    if args.plot is not None:
+        metrics["plot"] = str(plot_report(log, args.plot))
+    if args.json:
+        _print_json(metrics)
+        return EXIT_OK
+    rows = [("metric", "value")]
+    rows += [(k, _format(v)) for k, v in metrics.items() if k not in ("log", "plot")]
+    lines = [f"{metrics['log']}{' (truncated)' if log.truncated else ''}", _table(rows)]
+    if "plot" in metrics:
+        lines.append(f"plot: {metrics['plot']}")
+    print("\n".join(lines))
+    return EXIT_OK
+
+
+# ------------------------------------------------------------------------------ main
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of the ``walker`` command."""
+    parser = argparse.ArgumentParser(
+        prog="walker",
+        description="A MuJoCo testbed for closed-loop ZMP-based biped walking.",
+        epilog="Exit codes: 0 passed, 1 failed or fell, 2 bad input, 130 SIGINT, 143 SIGTERM.",
+    )
+    parser.add_argument("--version", action="version", version=f"walker {walker.__version__}")
+    parser.add_argument("--debug", action="store_true", help="show tracebacks of errors")
+    # Accept --debug after the subcommand too, without overriding it when absent there.
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument(
+        "--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks"
+    )
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    run = sub.add_parser(
+        "run", parents=[common], help="simulate a scenario and check its expectations",
+        description="Simulate a scenario in closed loop, log it to MCAP, check its "
+        "expectations. Exit 0 when they pass, 1 when they fail or the robot falls.",
+    )  # fmt: skip
+    run.add_argument("scenario", metavar="SCENARIO", help="scenario .toml file")
+    run.add_argument(
+        "--log", metavar="PATH", help="MCAP log to write (default: logs/<scenario name>.mcap)"
+    )
+    run.add_argument("--no-stabilizer", action="store_true", help="run open loop")
+    run.add_argument("--json", action="store_true", help="print one JSON object")
+    run.add_argument(
+        "--video", metavar="MP4", help="also render an MP4 (needs imageio, imageio-ffmpeg)"
+    )
+    run.set_defaults(func=_cmd_run)
+
+    plan = sub.add_parser(
+        "plan", parents=[common], help="generate a scenario's pattern offline (no physics)",
+        description="Generate the walking pattern of a scenario's command timeline "
+        "offline, with three multi-body correction iterations, and report timings.",
+    )  # fmt: skip
+    plan.add_argument("scenario", metavar="SCENARIO", help="scenario .toml file")
+    plan.add_argument("--plot", metavar="PNG", help="draw the pattern into a PNG")
+    plan.add_argument("--json", action="store_true", help="print one JSON object")
+    plan.set_defaults(func=_cmd_plan)
+
+    report = sub.add_parser(
+        "report", parents=[common], help="metrics (and a figure) of a run from its log",
+        description="Recompute a run's metrics from its MCAP log.",
+    )  # fmt: skip
+    report.add_argument("log", metavar="LOG", help="MCAP log of a run")
+    report.add_argument("--plot", metavar="PNG", help="draw the run into a PNG")
+    report.add_argument("--json", action="store_true", help="print one JSON object")
+    report.set_defaults(func=_cmd_report)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line.
+
+    Args:
+        argv: The arguments after the program name; ``sys.argv[1:]`` when ``None``.
+
+    Returns:
+        The exit code.
+    """
+    args = build_parser().parse_args(argv)
+    debug = bool(getattr(args, "debug", False))
+    try:
+        return int(args.func(args))
+    except WalkerError as err:
+        if debug:
+            traceback.print_exc()
+        message = " ".join(str(err).split())
+        print(f"walker: error: {message}", file=sys.stderr)
+        return err.exit_code
+    except KeyboardInterrupt:
+        if debug:
+            traceback.print_exc()
+        print("walker: interrupted", file=sys.stderr)
+        return EXIT_SIGINT
+
+
+if __name__ == "__main__":
+    sys.exit(main())
