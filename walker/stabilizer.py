@@ -66,8 +66,8 @@ class StabilizerGains:
     dcm_gain: float = 2.0
     ankle_damping: bool = True
     step_adjustment: bool = True
-    damping_nms: float = 400.0
-    return_time_s: float = 0.5
+    damping_nms: float = 800.0
+    return_time_s: float = 0.2
     max_ankle_offset_rad: float = math.radians(6.0)
     polygon_margin_m: float = 0.02
     ankle_reach_m: float = 0.025
