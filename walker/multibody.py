@@ -137,7 +137,7 @@ class MultibodyZmp:
             d.qpos[:] = motion.qpos[i]
             d.qvel[:] = motion.qvel[i]
             d.qacc[:] = motion.qacc[i]
-            mujoco.mj_inverse(m, d)
+            mujoco.mj_inverseSkip(m, d, mujoco.mjtStage.mjSTAGE_NONE, 1)  # no sensors
             wrench[j] = d.qfrc_inverse[a : a + 6]
             quat[j] = d.qpos[robot.root_qpos + 3 : robot.root_qpos + 7]
         pos = motion.qpos[idx, robot.root_qpos : robot.root_qpos + 3]
