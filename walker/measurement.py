@@ -115,7 +115,9 @@ class ZmpSensors:
         weight = self.foot_mass_kg[side] * self.gravity
         r_com = data.xipos[body] - p_world_ankle
         force = -force_on_foot - weight
-        torque = -torque_on_foot - np.cross(r_com, weight)
+        # r_com x weight, with weight = (0, 0, w_z) (gravity along -z).
+        wz = float(weight[2])
+        torque = -torque_on_foot - np.array([r_com[1] * wz, -r_com[0] * wz, 0.0])
         fz = float(force[2])
         if fz <= self.threshold_n:
             return fz, np.full(2, np.nan)

@@ -51,6 +51,9 @@ class LoopSettings:
         torque_feedforward: Add inverse-dynamics torques / kp to the servo targets.
         swing_correction_s: Time constant of the swing-sole height correction (closed
             loop only; 0 disables it).
+        reference_lead_samples: The servos are sent the pattern this many samples ahead
+            of now (1 = the end of this control period); more compensates the lag of
+            the whole-body response behind the servo targets.
     """
 
     control_dt_s: float = 0.005
@@ -61,6 +64,7 @@ class LoopSettings:
     fall_tilt_rad: float = math.radians(40.0)
     torque_feedforward: bool = True
     swing_correction_s: float = 0.03
+    reference_lead_samples: int = 4
 
 
 @dataclass(frozen=True)
@@ -236,13 +240,18 @@ class WalkingSimulation:
         feet_planned = {
             side: {"pos": soles[side][:3], "yaw": float(soles[side][3])} for side in SIDES
         }
-        polygon = support_polygon(feet_planned, planned_contact, robot.sole_size_m)
+        # Only the stabilizer clamps its ZMP command to the planned support polygon.
+        polygon = (
+            support_polygon(feet_planned, planned_contact, robot.sole_size_m)
+            if self.gains.enabled
+            else np.zeros((0, 2))
+        )
         com_ref = self._com_ref_now if self._com_ref_now is not None else com
         dcm_error = self.stabilizer.dcm_error(com, com_vel, com_ref, self._com_ref_vel)
         self._last_dcm_error = dcm_error
         zmp_command = pattern.zmp_planned[k].copy()
         out = None
-        weights_next = self._support_weights(pattern, k + 1)
+        weights_next = self._support_weights(pattern, k + self.loop.reference_lead_samples)
         if self.gains.enabled:
             feet_in = {
                 side: (
@@ -266,11 +275,11 @@ class WalkingSimulation:
             )
             zmp_command = out.zmp_command
 
-        pelvis_next, yaw_next, soles_next = self._reference(k + 1)
+        pelvis_next, yaw_next, soles_next = self._reference(k + self.loop.reference_lead_samples)
         if out is not None:
             self._update_swing_correction(dt, support, soles, meas)
             soles_next = {}
-            for side, pose in self._reference(k + 1)[2].items():
+            for side, pose in self._reference(k + self.loop.reference_lead_samples)[2].items():
                 corr = self._swing_correction[side]
                 soles_next[side] = np.array(
                     [
@@ -431,8 +440,7 @@ class WalkingSimulation:
 
     def warnings(self) -> dict[str, int]:
         """MuJoCo warnings raised so far, by name (empty when none)."""
-        out = {}
-        for i, w in enumerate(self.data.warning):
-            if w.number > 0:
-                out[mujoco.mjtWarning(i).name] = int(w.number)
-        return out
+        numbers = self.data.warning.number
+        if not numbers.any():
+            return {}
+        return {mujoco.mjtWarning(i).name: int(n) for i, n in enumerate(numbers) if n > 0}
