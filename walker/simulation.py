@@ -277,7 +277,7 @@ class WalkingSimulation:
 
         pelvis_next, yaw_next, soles_next = self._reference(k + self.loop.reference_lead_samples)
         if out is not None:
-            self._update_swing_correction(dt, support, soles, meas)
+            self._update_swing_correction(dt, support, soles, meas, dcm_error)
             soles_next = {}
             for side, pose in self._reference(k + self.loop.reference_lead_samples)[2].items():
                 corr = self._swing_correction[side]
@@ -332,7 +332,12 @@ class WalkingSimulation:
         return ControlRecord(state, q, q_ref, tau, regeneration)
 
     def _update_swing_correction(
-        self, dt: float, support: str, soles: dict[str, np.ndarray], meas: ZmpMeasurement
+        self,
+        dt: float,
+        support: str,
+        soles: dict[str, np.ndarray],
+        meas: ZmpMeasurement,
+        dcm_error: np.ndarray,
     ) -> None:
         """Integrate the swing sole's measured pose error into its IK target.
 
@@ -341,13 +346,17 @@ class WalkingSimulation:
         its heel: with a landing profile that is flat at touchdown, that is tens of
         milliseconds of early landing. The swing sole's world-frame error (x, y, z,
         roll, pitch) is integrated into its IK target while it is airborne (time
-        constant ``swing_correction_s``) and released once it is in contact.
+        constant ``swing_correction_s``) and released once it is in contact. It is
+        suspended while the DCM error exceeds the ankles' reach (a push): then the
+        body's tilt carries the swing foot towards where it must land, and holding the
+        foot on its planned place would undo that passive step adjustment.
         """
+        pushed = float(np.linalg.norm(dcm_error)) > self.gains.ankle_reach_m
         tau = self.loop.swing_correction_s
         for side in SIDES:
             swinging = support not in ("double", side)
             corr = self._swing_correction[side]
-            if swinging and not meas.feet[side].in_contact and tau > 0:
+            if swinging and not pushed and not meas.feet[side].in_contact and tau > 0:
                 site = self.robot.sole_site[side]
                 R = self.data.site_xmat[site].reshape(3, 3)
                 yaw = float(soles[side][3])
