@@ -225,7 +225,7 @@ class WalkingSimulation:
         if self.planner.due(t, command):
             offset = None
             if self.planner.walking and self.gains.enabled and self.gains.step_adjustment:
-                time_to_td = self.walk.double_support_s + self.walk.single_support_s
+                time_to_td = self.walk.double_support_s
                 offset = self.stabilizer.step_offset(self._last_dcm_error, time_to_td)
             regeneration = self.planner.regenerate(t, command, offset)
 
