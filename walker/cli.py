@@ -8,8 +8,10 @@ Subcommands:
   physics), with the multi-body correction, and report its timings;
 * ``walker report LOG``: recompute a run's metrics (and a figure) from its log.
 
-Exit codes: 0 passed, 1 an expectation failed or the robot fell, 2 bad input (one line
-``walker: error: <message>`` on stderr; ``--debug`` adds the traceback), 130 after
+Exit codes: 0 passed, 1 an expectation failed, the robot fell or the physics diverged,
+2 bad input (one line ``walker: error: <message>`` on stderr; ``--debug`` adds the
+traceback), 3 an internal error (an unexpected exception, a bug: one line
+``walker: internal error: <message>``; the run's log is still closed), 130 after
 SIGINT, 143 after SIGTERM.
 
 Heavy modules (MuJoCo, matplotlib) are imported inside the subcommands, so that
@@ -30,9 +32,17 @@ from pathlib import Path
 from typing import Any
 
 import walker
-from walker.errors import EXIT_FAILED, EXIT_OK, EXIT_SIGINT, EXIT_SIGTERM, WalkerError
+from walker.errors import (
+    EXIT_FAILED,
+    EXIT_INTERNAL,
+    EXIT_OK,
+    EXIT_SIGINT,
+    EXIT_SIGTERM,
+    WalkerError,
+)
 
 _EXIT_BY_END = {"sigint": EXIT_SIGINT, "sigterm": EXIT_SIGTERM}
+_MODEL_HELP = "MJCF scene to load (default: models/hrp2l/scene.xml, or $WALKER_MODEL_DIR)"
 
 
 def _print_json(obj: Any) -> None:
@@ -95,7 +105,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from walker.runner import run_scenario
     from walker.scenario import load_scenario
 
-    robot = RobotModel()
+    robot = RobotModel(args.model)
     scenario = load_scenario(args.scenario, robot.body_names)
     result = run_scenario(
         scenario,
@@ -158,7 +168,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     from walker.runner import check_output_path, plan_scenario
     from walker.scenario import load_scenario
 
-    robot = RobotModel()
+    robot = RobotModel(args.model)
     scenario = load_scenario(args.scenario, robot.body_names)
     if args.plot is not None:
         check_output_path(Path(args.plot), "plot")
@@ -210,18 +220,28 @@ def _cmd_report(args: argparse.Namespace) -> int:
         check_output_path(Path(args.plot), "plot")
     log = read_log(args.log)
     metrics = report_metrics(log)
+    # A log cut short (the process was killed, the disk filled) is reported up to the
+    # point where it breaks off, and says so.
+    metrics["truncated"] = log.truncated
     if args.plot is not None:
         metrics["plot"] = str(plot_report(log, args.plot))
     if args.json:
         _print_json(metrics)
         return EXIT_OK
     rows = [("metric", "value")]
-    rows += [(k, _format(v)) for k, v in metrics.items() if k not in ("log", "plot")]
+    rows += [(k, _format(v)) for k, v in metrics.items() if k not in ("log", "plot", "truncated")]
     lines = [f"{metrics['log']}{' (truncated)' if log.truncated else ''}", _table(rows)]
     if "plot" in metrics:
         lines.append(f"plot: {metrics['plot']}")
     print("\n".join(lines))
     return EXIT_OK
+
+
+def _cmd_bench(args: argparse.Namespace) -> int:
+    _import_mujoco()
+    from walker.bench import main_bench
+
+    return main_bench(args)
 
 
 # ------------------------------------------------------------------------------ main
@@ -232,7 +252,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="walker",
         description="A MuJoCo testbed for closed-loop ZMP-based biped walking.",
-        epilog="Exit codes: 0 passed, 1 failed or fell, 2 bad input, 130 SIGINT, 143 SIGTERM.",
+        epilog="Exit codes: 0 passed, 1 failed, fell or diverged, 2 bad input, 3 internal "
+        "error, 130 SIGINT, 143 SIGTERM.",
     )
     parser.add_argument("--version", action="version", version=f"walker {walker.__version__}")
     parser.add_argument("--debug", action="store_true", help="show tracebacks of errors")
@@ -253,6 +274,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--log", metavar="PATH", help="MCAP log to write (default: logs/<scenario name>.mcap)"
     )
     run.add_argument("--no-stabilizer", action="store_true", help="run open loop")
+    run.add_argument("--model", metavar="XML", help=_MODEL_HELP)
     run.add_argument("--json", action="store_true", help="print one JSON object")
     run.add_argument(
         "--video", metavar="MP4", help="also render an MP4 (needs imageio, imageio-ffmpeg)"
@@ -266,6 +288,7 @@ def build_parser() -> argparse.ArgumentParser:
     )  # fmt: skip
     plan.add_argument("scenario", metavar="SCENARIO", help="scenario .toml file")
     plan.add_argument("--plot", metavar="PNG", help="draw the pattern into a PNG")
+    plan.add_argument("--model", metavar="XML", help=_MODEL_HELP)
     plan.add_argument("--json", action="store_true", help="print one JSON object")
     plan.set_defaults(func=_cmd_plan)
 
@@ -277,6 +300,15 @@ def build_parser() -> argparse.ArgumentParser:
     report.add_argument("--plot", metavar="PNG", help="draw the run into a PNG")
     report.add_argument("--json", action="store_true", help="print one JSON object")
     report.set_defaults(func=_cmd_report)
+
+    bench = sub.add_parser(
+        "bench", parents=[common], help="measure the performance figures in one run",
+        description="Time the cart-table solve, the regeneration, the closed loop against "
+        "physics alone, the gymnasium env against Humanoid-v5, and the memory of a stroll.",
+    )  # fmt: skip
+    bench.add_argument("--json", action="store_true", help="print one JSON object")
+    bench.add_argument("--quick", action="store_true", help="fewer repeats, a 10 s stroll")
+    bench.set_defaults(func=_cmd_bench)
     return parser
 
 
@@ -304,6 +336,13 @@ def main(argv: Sequence[str] | None = None) -> int:
             traceback.print_exc()
         print("walker: interrupted", file=sys.stderr)
         return EXIT_SIGINT
+    except Exception as exc:  # a bug in walker: still one line, unless --debug
+        if debug:
+            traceback.print_exc()
+        parts = [f"{type(exc).__name__}: {exc}", *getattr(exc, "__notes__", ())]
+        message = " ".join("; ".join(parts).split())
+        print(f"walker: internal error: {message} (--debug shows the traceback)", file=sys.stderr)
+        return EXIT_INTERNAL
 
 
 if __name__ == "__main__":

@@ -2,7 +2,9 @@
 
 Every error that a user can cause (a bad scenario, a bad log path, a model that
 does not compile) is a :class:`WalkerError`; the CLI prints its one-line message
-and exits with :attr:`WalkerError.exit_code`, without a traceback.
+and exits with :attr:`WalkerError.exit_code`, without a traceback. Any other
+exception is a bug in walker: the CLI prints it in one line too and exits with
+:data:`EXIT_INTERNAL`.
 """
 
 from __future__ import annotations
@@ -10,6 +12,7 @@ from __future__ import annotations
 EXIT_OK = 0
 EXIT_FAILED = 1  # an expectation failed or the robot fell
 EXIT_BAD_INPUT = 2  # bad scenario, bad log path, bad log file, bad model
+EXIT_INTERNAL = 3  # an unexpected exception: a bug in walker (the log is still closed)
 EXIT_SIGINT = 130
 EXIT_SIGTERM = 143
 

@@ -848,10 +848,12 @@ def read_log(path: str | os.PathLike[str]) -> WalkerLog:
         The log's metadata and its state, footstep, joint and event messages.
 
     Raises:
-        LogError: The file is missing, is not MCAP, lacks the ``/walker/state`` channel,
-            or holds no state message that can be read.
+        LogError: The file is missing or a directory, is not MCAP, lacks the
+            ``/walker/state`` channel, or holds no state message that can be read.
     """
     path = Path(path)
+    if path.is_dir():
+        raise LogError(f"{path}: is a directory; expected an MCAP log file")
     if not path.is_file():
         raise LogError(f"{path}: no such log file")
     try:
@@ -869,6 +871,8 @@ def read_log(path: str | os.PathLike[str]) -> WalkerLog:
     if collected is None:
         truncated = True
         collected = _read_streaming(path)
+    if truncated and not collected.topics:
+        raise LogError(f"{path}: damaged MCAP file (no channel could be read)")
     if TOPIC_STATE not in collected.topics:
         raise LogError(f"{path}: not a walker log (no {TOPIC_STATE} channel)")
     if not collected.by_topic[TOPIC_STATE]:

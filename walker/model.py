@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import hashlib
 import os
+import re
+import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -66,6 +68,36 @@ class LegGeometry:
     ankle_to_sole_m: float
 
 
+def _locate_compile_error(path: Path, exc: ValueError) -> tuple[str, str]:
+    """The file at fault and MuJoCo's message, in one line.
+
+    MuJoCo reports an error inside an ``<include>``d file (a user's edited
+    ``hrp2l.xml`` under ``scene.xml``) at "line 0" and without the file's name. The
+    included files are then compiled alone, which gives the file and the line (an
+    error MuJoCo places at a line of ``path`` itself is left as it is).
+
+    Returns:
+        ``(where, message)``: ``"<file>"``, or ``"<included> (included from <file>)"``.
+    """
+    message = " ".join(str(exc).split())
+    line = re.search(r"line (\d+)", message)
+    if line is not None and int(line.group(1)) > 0:
+        return str(path), message  # the error is in this file, at that line
+    try:
+        includes = [e.get("file", "") for e in ET.parse(path).getroot().iter("include")]
+    except (ET.ParseError, OSError):
+        return str(path), message
+    for name in includes:
+        included = path.parent / name
+        if not name or not included.is_file():
+            continue
+        try:
+            mujoco.MjModel.from_xml_path(str(included))
+        except ValueError as inner:
+            return f"{included} (included from {path})", " ".join(str(inner).split())
+    return str(path), message
+
+
 class RobotModel:
     """A compiled model with the addresses walker needs, looked up by name once.
 
@@ -79,13 +111,15 @@ class RobotModel:
 
     def __init__(self, path: str | os.PathLike[str] | None = None) -> None:
         self.path = Path(path) if path is not None else default_scene_path()
+        if self.path.is_dir():
+            raise ModelError(f"{self.path}: is a directory; expected an MJCF .xml file")
         if not self.path.is_file():
             raise ModelError(f"{self.path}: model file not found")
         try:
             self.model = mujoco.MjModel.from_xml_path(str(self.path))
         except ValueError as exc:
-            message = " ".join(str(exc).split())
-            raise ModelError(f"{self.path}: MuJoCo could not compile the model: {message}") from exc
+            where, message = _locate_compile_error(self.path, exc)
+            raise ModelError(f"{where}: MuJoCo could not compile the model: {message}") from exc
         m = self.model
         try:
             self.root_qpos = int(m.jnt_qposadr[m.joint(ROOT_JOINT).id])
@@ -111,6 +145,7 @@ class RobotModel:
                 )
             }
             self.home_key = m.key(HOME_KEY).id
+            self.leg = {side: self._leg_geometry(side) for side in SIDES}
         except KeyError as exc:
             raise ModelError(f"{self.path}: the model lacks a required element: {exc}") from exc
         self.total_mass_kg = float(m.body_subtreemass[self.pelvis_body])
@@ -118,7 +153,6 @@ class RobotModel:
         geom = m.geom(self.sole_geom["left"])
         self.sole_size_m = (2.0 * float(geom.size[0]), 2.0 * float(geom.size[1]))
         self.body_names = tuple(m.body(i).name for i in range(m.nbody))
-        self.leg = {side: self._leg_geometry(side) for side in SIDES}
         self.joint_range = np.array([m.jnt_range[m.joint(n).id] for n in JOINT_NAMES])
 
     def _model_text(self) -> bytes:

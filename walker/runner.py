@@ -39,7 +39,7 @@ import mujoco
 import numpy as np
 
 import walker
-from walker.errors import LogError, ScenarioError, WalkerError
+from walker.errors import ConfigError, LogError, ModelError, ScenarioError, WalkerError
 from walker.mcap_log import McapLogWriter, marker_entities, robot_entities
 from walker.metrics import compute_metrics
 from walker.model import JOINT_NAMES, RobotModel
@@ -226,6 +226,8 @@ def check_output_path(path: Path, what: str = "log") -> None:
     if path.is_dir():
         raise error(f"{path}: is a directory; expected a {what} file path")
     directory = path.parent
+    if directory.exists() and not directory.is_dir():
+        raise error(f"{path}: {directory} is not a directory")
     if not directory.is_dir():
         raise error(f"{path}: {what} directory {directory} does not exist")
     if path.exists() and not os.access(path, os.W_OK):
@@ -348,6 +350,23 @@ def _signal_flag() -> Iterator[dict[str, str | None]]:
             signal.signal(sig, old)
 
 
+@contextmanager
+def _mujoco_warning_messages() -> Iterator[list[str]]:
+    """Collect MuJoCo's warning texts while the block runs, instead of printing them.
+
+    By default MuJoCo prints a warning to stderr and appends it to ``MUJOCO_LOG.TXT``
+    in the current directory; a run logs it as its ``divergence`` event instead. The
+    handler is process-wide, so the previous one is restored afterwards.
+    """
+    messages: list[str] = []
+    previous = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(lambda text: messages.append(" ".join(str(text).split())))
+    try:
+        yield messages
+    finally:
+        mujoco.set_mju_user_warning(previous)
+
+
 class _VideoRecorder:
     """Offscreen frames at :data:`VIDEO_FPS` of simulated time, tracking the pelvis."""
 
@@ -413,6 +432,7 @@ class _Tally:
     ik_error_max_m: float = 0.0
     end_reason: str = "completed"
     fell: bool = False
+    end_s: float = 0.0  # simulated time at which the run ended
 
 
 class _Loop:
@@ -475,8 +495,13 @@ class _Loop:
             ),
         )
 
-    def run(self, flag: dict[str, str | None]) -> _Tally:
-        """Step until the scenario's duration, a fall, a divergence or a signal."""
+    def run(self, flag: dict[str, str | None], mujoco_messages: list[str]) -> _Tally:
+        """Step until the scenario's duration, a fall, a divergence or a signal.
+
+        Args:
+            flag: Set by the signal handler; its ``reason`` ends the loop.
+            mujoco_messages: MuJoCo's warning texts, collected while the loop runs.
+        """
         sim, log, tally, scenario = self.sim, self.log, self.tally, self.scenario
         dt = sim.loop.control_dt_s
         n_periods = int(math.ceil(scenario.duration_s / dt - 1e-9))
@@ -486,6 +511,7 @@ class _Loop:
                 tally.end_reason = flag["reason"]
                 return tally
             t = sim.time_s
+            tally.end_s = t
             command = command_at(scenario, t)
             if command != last_command:
                 log.event(t, "command", _describe_command(command))
@@ -494,6 +520,7 @@ class _Loop:
             if self.recorder is not None:
                 self.recorder.maybe_capture(t)
             record = sim.step(command)
+            tally.end_s = sim.time_s
             state = record.state
             if _has_nan(state) or _has_nan(record.q_ref):
                 log.event(t, "divergence", "the state became NaN")
@@ -526,7 +553,12 @@ class _Loop:
             warnings = sim.warnings()
             if warnings:
                 detail = ", ".join(f"{name} x{count}" for name, count in warnings.items())
-                log.event(sim.time_s, "divergence", f"MuJoCo warnings: {detail}")
+                if mujoco_messages:
+                    detail += f" ({mujoco_messages[0]})"
+                # MuJoCo resets a simulation whose state blew up, its clock included:
+                # the run ended one control period after this period's start.
+                tally.end_s = t + dt
+                log.event(tally.end_s, "divergence", f"MuJoCo warnings: {detail}")
                 tally.end_reason = "divergence"
                 return tally
             if sim.fell:
@@ -573,9 +605,11 @@ def run_scenario(
     Raises:
         LogError: The log (or video) path cannot be written; raised before simulating.
         ScenarioError: A push names a body the model lacks.
+        ModelError: The model's timestep does not divide the control period.
         WalkerError: ``video_path`` is given but imageio is missing or GL fails.
         Exception: Anything raised inside the loop, re-raised after the log got its
-            ``end`` event (``error: <message>``) and was closed.
+            ``end`` event (``error: <message>``) and was closed; a note on the
+            exception names the log.
     """
     robot = robot if robot is not None else RobotModel()
     path = Path(log_path) if log_path is not None else default_log_path(scenario)
@@ -586,13 +620,16 @@ def run_scenario(
     push_bodies = _push_bodies(scenario, robot)
 
     gains = stabilizer_gains(scenario, stabilizer)
-    sim = WalkingSimulation(
-        robot,
-        walk_config(scenario, robot),
-        gains,
-        first_swing=scenario.walk.first_swing,
-        max_steps=scenario.walk.max_steps,
-    )
+    try:
+        sim = WalkingSimulation(
+            robot,
+            walk_config(scenario, robot),
+            gains,
+            first_swing=scenario.walk.first_swing,
+            max_steps=scenario.walk.max_steps,
+        )
+    except ConfigError as exc:  # the model's timestep does not fit the control period
+        raise ModelError(f"{robot.path}: {exc}") from exc
     metadata = {
         "scenario": scenario.text,
         "version": walker.__version__,
@@ -624,14 +661,15 @@ def run_scenario(
         initial = sim.planner.pattern
         log.footsteps(0.0, _planned_steps(initial.schedule.steps), initial.solve_ms)
         loop = _Loop(scenario, sim, log, push_bodies, recorder, bar)
-        with _signal_flag() as flag:
+        with _signal_flag() as flag, _mujoco_warning_messages() as mujoco_messages:
             try:
-                tally = loop.run(flag)
+                tally = loop.run(flag, mujoco_messages)
             except BaseException as exc:
                 message = " ".join(str(exc).split()) or type(exc).__name__
                 log.event(sim.time_s, "end", f"error: {message}")
+                exc.add_note(f"log: {path} (closed; its last event is end, error: ...)")
                 raise
-        log.event(sim.time_s, "end", tally.end_reason)
+        log.event(tally.end_s, "end", tally.end_reason)
     finally:
         wall_time_s = time.perf_counter() - wall_start
         if bar is not None:
@@ -814,6 +852,7 @@ def plan_scenario(scenario: Scenario, *, robot: RobotModel | None = None) -> Pla
     robot = robot if robot is not None else RobotModel()
     config = walk_config(scenario, robot)
     multibody = MultibodyZmp(robot, iterations=PLAN_CORRECTION_ITERATIONS, stride=1)
+    multibody.set_com_height(config.com_height_m)
     left, right, com_xy = home_stance(robot)
     limits = StepLimits(stance_width_m=float(np.linalg.norm(left.xy - right.xy)))
     uncorrected: list[Pattern] = []

@@ -409,15 +409,15 @@ class _Table:
     def error(self, key: str, message: str) -> ScenarioError:
         return ScenarioError(self.path, self.key(key), message)
 
-    def get(self, key: str, default: object) -> object:
+    def get(self, key: str, default: object, expected: str = "a value") -> object:
         if key in self.data:
             return self.data[key]
         if default is _REQUIRED:
-            raise self.error(key, "missing required key")
+            raise self.error(key, f"missing required key; expected {expected}")
         return default
 
     def number(self, key: str, default: object = _REQUIRED) -> Any:
-        value = self.get(key, default)
+        value = self.get(key, default, "a number")
         if value is None or value is default:
             return value
         if isinstance(value, bool) or not isinstance(value, (int, float)):
@@ -427,7 +427,7 @@ class _Table:
         return float(value)
 
     def integer(self, key: str, default: object = _REQUIRED) -> Any:
-        value = self.get(key, default)
+        value = self.get(key, default, "an integer")
         if value is None or value is default:
             return value
         if isinstance(value, bool) or not isinstance(value, int):
@@ -435,13 +435,13 @@ class _Table:
         return value
 
     def boolean(self, key: str, default: object = _REQUIRED) -> Any:
-        value = self.get(key, default)
+        value = self.get(key, default, "true or false")
         if not isinstance(value, bool):
             raise self.error(key, f"must be true or false, got {_toml_type(value)}")
         return value
 
     def string(self, key: str, default: object = _REQUIRED) -> Any:
-        value = self.get(key, default)
+        value = self.get(key, default, "a string")
         if not isinstance(value, str):
             raise self.error(key, f"must be a string, got {_toml_type(value)}")
         return value
@@ -505,7 +505,7 @@ def _parse_push(path: str, index: int, data: object, body_names: Collection[str]
         raise table.error(
             "body", f"no body {body!r} in the model; allowed: {', '.join(body_names)}"
         )
-    force = table.get("force_n", _REQUIRED)
+    force = table.get("force_n", _REQUIRED, "3 numbers [fx, fy, fz] in N")
     if (
         not isinstance(force, list)
         or len(force) != 3
