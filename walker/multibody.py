@@ -72,6 +72,12 @@ class MultibodyZmp:
         self.pelvis_height_m = float(self.data.xpos[pelvis][2])
         self.timing_ms: dict[str, float] = {"ik": 0.0, "inverse_dynamics": 0.0, "solve": 0.0}
 
+    def set_com_height(self, com_height_m: float) -> None:
+        """Walk with the CoM at ``com_height_m``: the pelvis moves by the difference from
+        ``home`` (the CoM-in-pelvis offset is kept)."""
+        self.pelvis_height_m += com_height_m - self.com_height_m
+        self.com_height_m = com_height_m
+
     def pelvis_trajectory(self, pattern: Pattern) -> tuple[np.ndarray, np.ndarray]:
         """Pelvis positions (N, 3) and yaws (N,) that put the CoM on the pattern."""
         s = pattern.sampled

@@ -125,6 +125,7 @@ class WalkingSimulation:
         self.multibody = MultibodyZmp(
             robot, iterations=self.loop.correction_iterations, stride=self.loop.correction_stride
         )
+        self.multibody.set_com_height(walk.com_height_m)
         self.ik = LoopIk(robot, iterations=self.loop.ik_iterations)
         self.stabilizer = Stabilizer(gains, walk.omega)
         self.feedforward = TorqueFeedforward(robot) if self.loop.torque_feedforward else None
