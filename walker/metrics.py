@@ -47,7 +47,12 @@ def convex_hull(points_xy: np.ndarray) -> np.ndarray:
         Hull vertices counter-clockwise, without collinear points, shape (K, 2); fewer
         than three rows when the points are degenerate.
     """
-    pts = np.unique(np.asarray(points_xy, dtype=float).reshape(-1, 2), axis=0)  # sorted x, y
+    pts = np.asarray(points_xy, dtype=float).reshape(-1, 2)
+    pts = pts[np.lexsort((pts[:, 1], pts[:, 0]))]  # sorted by x, then y
+    if len(pts) > 1:  # drop exact duplicates (cheaper than np.unique on a few points)
+        keep = np.ones(len(pts), dtype=bool)
+        keep[1:] = np.any(pts[1:] != pts[:-1], axis=1)
+        pts = pts[keep]
     if len(pts) < 3:
         return pts
 
