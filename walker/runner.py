@@ -285,7 +285,7 @@ def robot_geoms(robot: RobotModel) -> list[dict[str, Any]]:
 
 
 def _finite(sim: WalkingSimulation, record: Any) -> bool:
-    """The physics state, the servo references and the planned ZMP are all finite.
+    """The physics state, the servo references, the measured CoM and the plan are finite.
 
     Everything in the state record derives from these (a recursive scan of the record
     cost 4 % of the loop).
@@ -295,6 +295,7 @@ def _finite(sim: WalkingSimulation, record: Any) -> bool:
         np.isfinite(data.qpos).all()
         and np.isfinite(data.qvel).all()
         and np.isfinite(record.q_ref).all()
+        and np.isfinite(record.state["com"]).all()
         and np.isfinite(record.state["zmp_planned"]).all()
         and np.isfinite(record.state["com_planned"]).all()
     )
