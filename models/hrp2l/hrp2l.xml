@@ -18,7 +18,7 @@
       </default>
       <default class="collision">
         <geom type="box" group="3" density="0" friction="1.0 0.02 0.001"
-              solref="0.01 2" solimp="0.95 0.99 0.001" condim="6" priority="1"/>
+              solref="0.01 2" solimp="0.3 0.99 0.0012" condim="6" priority="1"/>
       </default>
       <default class="hip_yaw">
         <joint axis="0 0 1" range="-45 45" armature="0.1"/>
