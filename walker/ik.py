@@ -10,6 +10,7 @@ warm-started from the previous solution every control period.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import mink
@@ -37,8 +38,26 @@ class IkResult:
 def _se3(
     position: np.ndarray, yaw_rad: float, roll_rad: float = 0.0, pitch_rad: float = 0.0
 ) -> mink.SE3:
-    rotation = mink.SO3.from_rpy_radians(float(roll_rad), float(pitch_rad), float(yaw_rad))
-    return mink.SE3.from_rotation_and_translation(rotation, np.asarray(position, dtype=float))
+    """Pose from a position and roll-pitch-yaw (R = Rz(yaw) Ry(pitch) Rx(roll)).
+
+    The quaternion is written out directly: mink's ``SO3.from_rpy_radians`` composes
+    three exponentials and cost 40 % of a solve.
+    """
+    cr, sr = math.cos(0.5 * roll_rad), math.sin(0.5 * roll_rad)
+    cp, sp = math.cos(0.5 * pitch_rad), math.sin(0.5 * pitch_rad)
+    cy, sy = math.cos(0.5 * yaw_rad), math.sin(0.5 * yaw_rad)
+    wxyz_xyz = np.array(
+        [
+            cy * cp * cr + sy * sp * sr,
+            cy * cp * sr - sy * sp * cr,
+            cy * sp * cr + sy * cp * sr,
+            sy * cp * cr - cy * sp * sr,
+            position[0],
+            position[1],
+            position[2],
+        ]
+    )
+    return mink.SE3(wxyz_xyz=wxyz_xyz)
 
 
 class LoopIk:

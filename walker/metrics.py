@@ -47,28 +47,25 @@ def convex_hull(points_xy: np.ndarray) -> np.ndarray:
         Hull vertices counter-clockwise, without collinear points, shape (K, 2); fewer
         than three rows when the points are degenerate.
     """
-    pts = np.asarray(points_xy, dtype=float).reshape(-1, 2)
-    pts = pts[np.lexsort((pts[:, 1], pts[:, 0]))]  # sorted by x, then y
-    if len(pts) > 1:  # drop exact duplicates (cheaper than np.unique on a few points)
-        keep = np.ones(len(pts), dtype=bool)
-        keep[1:] = np.any(pts[1:] != pts[:-1], axis=1)
-        pts = pts[keep]
+    # Plain Python floats: for the handful of points of two soles this is several times
+    # faster than numpy's per-element overhead (the loop builds one hull per period).
+    pts = sorted(set(map(tuple, np.asarray(points_xy, dtype=float).reshape(-1, 2).tolist())))
     if len(pts) < 3:
-        return pts
+        return np.array(pts, dtype=float).reshape(-1, 2)
 
-    def cross(o: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
-        return float((a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]))
-
-    def half(sequence: np.ndarray) -> list[np.ndarray]:
-        chain: list[np.ndarray] = []
+    def half(sequence: list[tuple[float, float]]) -> list[tuple[float, float]]:
+        chain: list[tuple[float, float]] = []
         for p in sequence:
-            while len(chain) >= 2 and cross(chain[-2], chain[-1], p) <= 0.0:
+            while len(chain) >= 2:
+                (ox, oy), (ax, ay) = chain[-2], chain[-1]
+                if (ax - ox) * (p[1] - oy) - (ay - oy) * (p[0] - ox) > 0.0:
+                    break
                 chain.pop()
             chain.append(p)
         return chain
 
     lower, upper = half(pts), half(pts[::-1])
-    return np.array(lower[:-1] + upper[:-1])
+    return np.array(lower[:-1] + upper[:-1], dtype=float)
 
 
 def sole_corners(

@@ -91,28 +91,37 @@ def project_into_polygon(point: np.ndarray, polygon: np.ndarray, margin_m: float
     point on the polygon moved ``margin_m`` towards the centroid)."""
     if len(polygon) < 3:
         return np.asarray(point, dtype=float)
-    p = np.asarray(point, dtype=float)
-    centroid = polygon.mean(axis=0)
+    # Plain Python floats: the loop projects once per control period onto a polygon of
+    # at most eight vertices, where numpy's per-call overhead dominates.
+    px, py = float(point[0]), float(point[1])
+    verts = polygon.tolist()
+    cx = sum(v[0] for v in verts) / len(verts)
+    cy = sum(v[1] for v in verts) / len(verts)
     # Shrink by moving every vertex towards the centroid by the margin.
-    shrunk = []
-    for v in polygon:
-        d = centroid - v
-        n = np.linalg.norm(d)
-        shrunk.append(v + d * min(margin_m / n, 0.9) if n > 0 else v)
-    poly = np.array(shrunk)
-    edges = np.roll(poly, -1, axis=0) - poly
-    rel = p - poly
-    cross = edges[:, 0] * rel[:, 1] - edges[:, 1] * rel[:, 0]
-    if np.all(cross >= 0):
-        return p
-    best, best_d = p, np.inf
-    for v, e in zip(poly, edges, strict=True):
-        s = np.clip(np.dot(p - v, e) / max(np.dot(e, e), 1e-12), 0.0, 1.0)
-        q = v + s * e
-        dist = np.linalg.norm(p - q)
+    poly = []
+    for vx, vy in verts:
+        dx, dy = cx - vx, cy - vy
+        n = math.hypot(dx, dy)
+        f = min(margin_m / n, 0.9) if n > 0 else 0.0
+        poly.append((vx + f * dx, vy + f * dy))
+    edges = [
+        (poly[(i + 1) % len(poly)][0] - vx, poly[(i + 1) % len(poly)][1] - vy)
+        for i, (vx, vy) in enumerate(poly)
+    ]
+    if all(
+        ex * (py - vy) - ey * (px - vx) >= 0.0
+        for (vx, vy), (ex, ey) in zip(poly, edges, strict=True)
+    ):
+        return np.array([px, py])
+    best, best_d = (px, py), math.inf
+    for (vx, vy), (ex, ey) in zip(poly, edges, strict=True):
+        t = ((px - vx) * ex + (py - vy) * ey) / max(ex * ex + ey * ey, 1e-12)
+        t = min(max(t, 0.0), 1.0)
+        qx, qy = vx + t * ex, vy + t * ey
+        dist = math.hypot(px - qx, py - qy)
         if dist < best_d:
-            best, best_d = q, dist
-    return best
+            best, best_d = (qx, qy), dist
+    return np.array(best)
 
 
 @dataclass(frozen=True)
