@@ -137,15 +137,17 @@ class MultibodyZmp:
         if idx[-1] != n - 1:
             idx = np.append(idx, n - 1)
         wrench = np.empty((len(idx), 6))
-        quat = np.empty((len(idx), 4))
         a = robot.root_dof
-        for j, i in enumerate(idx):
-            d.qpos[:] = motion.qpos[i]
-            d.qvel[:] = motion.qvel[i]
-            d.qacc[:] = motion.qacc[i]
-            mujoco.mj_inverseSkip(m, d, mujoco.mjtStage.mjSTAGE_NONE, 1)  # no sensors
-            wrench[j] = d.qfrc_inverse[a : a + 6]
-            quat[j] = d.qpos[robot.root_qpos + 3 : robot.root_qpos + 7]
+        qpos, qvel, qacc = motion.qpos[idx], motion.qvel[idx], motion.qacc[idx]
+        d_qpos, d_qvel, d_qacc, d_qfrc = d.qpos, d.qvel, d.qacc, d.qfrc_inverse
+        inverse, no_stage = mujoco.mj_inverseSkip, mujoco.mjtStage.mjSTAGE_NONE
+        for j in range(len(idx)):
+            d_qpos[:] = qpos[j]
+            d_qvel[:] = qvel[j]
+            d_qacc[:] = qacc[j]
+            inverse(m, d, no_stage, 1)  # skip the sensors
+            wrench[j] = d_qfrc[a : a + 6]
+        quat = qpos[:, robot.root_qpos + 3 : robot.root_qpos + 7]
         pos = motion.qpos[idx, robot.root_qpos : robot.root_qpos + 3]
         force = wrench[:, :3]
         yaw = 2.0 * np.arctan2(quat[:, 3], quat[:, 0])
