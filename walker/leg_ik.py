@@ -65,7 +65,9 @@ def leg_ik(
     """
     A, B = thigh_m, shank_m
     # Hip seen from the ankle, in the foot frame.
-    r = np.einsum("nji,nj->ni", R_world_foot, p_world_hip - p_world_ankle)
+    r = np.matmul(R_world_foot.transpose(0, 2, 1), (p_world_hip - p_world_ankle)[:, :, None])[
+        :, :, 0
+    ]
     C = np.linalg.norm(r, axis=1)
     cos_inner = np.clip((A * A + B * B - C * C) / (2.0 * A * B), -1.0, 1.0)
     knee = np.pi - np.arccos(cos_inner)
@@ -74,7 +76,7 @@ def leg_ik(
     ankle_pitch = -np.arctan2(r[:, 0], np.sign(r[:, 2]) * np.hypot(r[:, 1], r[:, 2])) - alpha
     # Remaining hip rotation: R_pelvis^T R_foot Rx(-roll) Ry(-(knee + ankle pitch)).
     R = (
-        np.einsum("nji,njk->nik", R_world_pelvis, R_world_foot)
+        np.matmul(R_world_pelvis.transpose(0, 2, 1), R_world_foot)
         @ _rot_x(-ankle_roll)
         @ _rot_y(-(knee + ankle_pitch))
     )
