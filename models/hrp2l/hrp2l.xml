@@ -88,6 +88,8 @@
                   <joint name="left_ankle_roll" class="ankle_roll"/>
                   <site name="left_ankle_ft" pos="0 0 0" size="0.015"/>
                   <geom class="visual" type="box" size="0.03 0.03 0.04" pos="0 0 -0.05"/>
+                  <geom name="left_sole_visual" class="visual" type="box" size="0.12 0.07 0.01"
+                        pos="0 0 -0.09" rgba="0.25 0.45 0.85 1"/>
                   <geom name="left_sole" class="collision" size="0.12 0.07 0.01" pos="0 0 -0.09"
                         rgba="0.25 0.45 0.85 1"/>
                   <site name="left_sole" pos="0 0 -0.10" size="0.01"/>
@@ -122,6 +124,8 @@
                   <joint name="right_ankle_roll" class="ankle_roll"/>
                   <site name="right_ankle_ft" pos="0 0 0" size="0.015"/>
                   <geom class="visual" type="box" size="0.03 0.03 0.04" pos="0 0 -0.05"/>
+                  <geom name="right_sole_visual" class="visual" type="box" size="0.12 0.07 0.01"
+                        pos="0 0 -0.09" rgba="0.85 0.35 0.25 1"/>
                   <geom name="right_sole" class="collision" size="0.12 0.07 0.01" pos="0 0 -0.09"
                         rgba="0.85 0.35 0.25 1"/>
                   <site name="right_sole" pos="0 0 -0.10" size="0.01"/>
