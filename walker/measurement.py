@@ -26,6 +26,7 @@ import mujoco
 import numpy as np
 
 from walker.model import CONTACT_SENSOR, FORCE_SENSOR, SIDES, TORQUE_SENSOR, RobotModel
+from walker.planning.footsteps import Side
 
 CONTACT_THRESHOLD_N = 10.0
 
@@ -103,7 +104,7 @@ class ZmpSensors:
             feet,
         )
 
-    def _ft_cop(self, data: mujoco.MjData, side: str) -> tuple[float, np.ndarray]:
+    def _ft_cop(self, data: mujoco.MjData, side: Side) -> tuple[float, np.ndarray]:
         robot = self.robot
         site = robot.ft_site[side]
         R = data.site_xmat[site].reshape(3, 3)

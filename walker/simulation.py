@@ -175,7 +175,7 @@ class WalkingSimulation:
         self._com_ref_now: np.ndarray | None = None
         self._qpos_hist: list[np.ndarray] = []
         self._com_ref_vel = np.zeros(3)
-        self._swing_correction = {side: np.zeros(5) for side in SIDES}
+        self._swing_correction: dict[str, np.ndarray] = {side: np.zeros(5) for side in SIDES}
         self._swing_correction_max = np.array([0.01, 0.01, 0.005, 0.02, 0.02])
         self._last_dcm_error = np.zeros(2)
         self.last_measurement: ZmpMeasurement | None = None
@@ -238,7 +238,7 @@ class WalkingSimulation:
             "left": support in ("double", "left"),
             "right": support in ("double", "right"),
         }
-        feet_planned = {
+        feet_planned: dict[str, dict[str, Any]] = {
             side: {"pos": soles[side][:3], "yaw": float(soles[side][3])} for side in SIDES
         }
         # Only the stabilizer clamps its ZMP command to the planned support polygon.
@@ -254,7 +254,7 @@ class WalkingSimulation:
         out = None
         weights_next = self._support_weights(pattern, k + self.loop.reference_lead_samples)
         if self.gains.enabled:
-            feet_in = {
+            feet_in: dict[str, tuple[bool, float, np.ndarray, float]] = {
                 side: (
                     meas.feet[side].in_contact,
                     meas.feet[side].normal_force_n,
@@ -264,7 +264,7 @@ class WalkingSimulation:
                 for side in SIDES
             }
             weights = self._support_weights(pattern, k)
-            desired = {side: weights[side] * self.weight_n for side in SIDES}
+            desired: dict[str, float] = {side: weights[side] * self.weight_n for side in SIDES}
             out = self.stabilizer.update(
                 dt,
                 pattern.zmp_planned[k],

@@ -209,12 +209,12 @@ class Stabilizer:
             off += rate * dt_s
             np.clip(off, -g.max_ankle_offset_rad, g.max_ankle_offset_rad, out=off)
         dz = self.height_difference_m
-        rate = -dz / g.force_return_time_s
+        dz_rate = -dz / g.force_return_time_s
         if g.force_difference and desired_force_n is not None:
             measured = feet["left"][1] - feet["right"][1]
             desired = desired_force_n["left"] - desired_force_n["right"]
-            rate += (measured - desired) / g.force_damping_ns_m
-        dz = float(np.clip(dz + rate * dt_s, -g.max_height_offset_m, g.max_height_offset_m))
+            dz_rate += (measured - desired) / g.force_damping_ns_m
+        dz = float(np.clip(dz + dz_rate * dt_s, -g.max_height_offset_m, g.max_height_offset_m))
         self.height_difference_m = dz
         return StabilizerOutput(
             p_cmd,
