@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -28,7 +27,7 @@ from walker.model import COM_SENSOR, GYRO_SENSOR, JOINT_NAMES, SIDES, RobotModel
 from walker.planning.config import WalkConfig
 from walker.planning.footsteps import Side, StepLimits, WalkParameters, other_side
 from walker.planning.online import HORIZON_STEPS, Regeneration
-from walker.planning.schedule import PlannedStep
+from walker.runner import footstep_records
 from walker.simulation import ControlRecord, WalkingSimulation
 from walker.stabilizer import StabilizerGains
 
@@ -144,20 +143,6 @@ def command_from_velocity(
         sy_m=float(np.clip(sy, limits.sy_min_m, limits.sy_max_m)),
         stheta_rad=float(np.clip(wz * step_s, -limits.stheta_max_rad, limits.stheta_max_rad)),
     )
-
-
-def _step_records(steps: Sequence[PlannedStep]) -> list[dict[str, Any]]:
-    """Planned steps as ``/walker/footsteps`` entries."""
-    return [
-        {
-            "side": p.step.side,
-            "x": p.step.x_m,
-            "y": p.step.y_m,
-            "yaw": p.step.yaw_rad,
-            "t_touchdown": p.t_touchdown_s,
-        }
-        for p in steps
-    ]
 
 
 def _describe_command(command: WalkParameters) -> str:
@@ -778,7 +763,7 @@ class HRP2LWalkEnv(MujocoEnv, utils.EzPickle):
         self._log.event(self.sim.time_s, "start", f"target_velocity = {self._target.tolist()}")
         pattern = self.sim.planner.pattern
         self._log.footsteps(
-            self.sim.time_s, _step_records(pattern.schedule.steps), pattern.solve_ms
+            self.sim.time_s, footstep_records(pattern.schedule.steps), pattern.solve_ms
         )
         self._logged_command = None
 
@@ -793,7 +778,7 @@ class HRP2LWalkEnv(MujocoEnv, utils.EzPickle):
 
     def _log_footsteps(self, regeneration: Regeneration) -> None:
         assert self._log is not None
-        steps = _step_records(regeneration.pattern.schedule.steps)
+        steps = footstep_records(regeneration.pattern.schedule.steps)
         self._log.footsteps(regeneration.t_s, steps, regeneration.total_ms)
         self._log.event(
             regeneration.t_s, "regenerate", f"{len(steps)} steps in {regeneration.total_ms:.1f} ms"

@@ -20,6 +20,7 @@ import numpy as np
 
 from walker.metrics import sole_corners
 from walker.planning.cart_table import zmp_of_com
+from walker.report import finish_ground_plane
 from walker.runner import PlanResult
 
 _DPI = 120
@@ -126,15 +127,4 @@ def plot_plan(
     for label in ("ZMP reference", "ZMP multi-body, after correction", "CoM (cart)"):
         xy, style = series[label]
         ax_ground.plot(xy[:, 0], xy[:, 1], label=label, **style)
-    ax_ground.set_aspect("equal", adjustable="datalim")
-    ax_ground.autoscale_view()
-    ax_ground.set_xlabel("x in world (m)")
-    ax_ground.set_ylabel("y in world (m)")
-    ax_ground.set_title("ground plane")
-    ax_ground.grid(True, alpha=0.3)
-    ax_ground.legend(loc="best", fontsize=8)
-
-    png_path = Path(png_path)
-    fig.savefig(png_path, dpi=_DPI)
-    plt.close(fig)
-    return png_path
+    return finish_ground_plane(fig, ax_ground, png_path)

@@ -150,6 +150,16 @@ def plot_report(log: WalkerLog, png_path: str | os.PathLike[str]) -> Path:
     for label in ("ZMP measured", "CoM measured", "ZMP planned"):
         xy, style = series[label]
         ax_ground.plot(xy[:, 0], xy[:, 1], label=label, **style)
+    return finish_ground_plane(fig, ax_ground, png_path)
+
+
+def finish_ground_plane(fig: Any, ax_ground: Any, png_path: str | os.PathLike[str]) -> Path:
+    """Label the ground-plane panel (equal axes, world frame), save the figure, close it.
+
+    Shared by the run report and the plan figure.
+    """
+    import matplotlib.pyplot as plt
+
     ax_ground.set_aspect("equal", adjustable="datalim")
     ax_ground.autoscale_view()
     ax_ground.set_xlabel("x in world (m)")
@@ -157,8 +167,7 @@ def plot_report(log: WalkerLog, png_path: str | os.PathLike[str]) -> Path:
     ax_ground.set_title("ground plane")
     ax_ground.grid(True, alpha=0.3)
     ax_ground.legend(loc="best", fontsize=8)
-
-    png_path = Path(png_path)
-    fig.savefig(png_path, dpi=_DPI)
+    path = Path(png_path)
+    fig.savefig(path, dpi=_DPI)
     plt.close(fig)
-    return png_path
+    return path

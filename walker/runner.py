@@ -313,10 +313,11 @@ def _describe_command(command: WalkParameters | None) -> str:
 
 
 def _footstep_records(regeneration: Regeneration) -> list[dict[str, Any]]:
-    return _planned_steps(regeneration.pattern.schedule.steps)
+    return footstep_records(regeneration.pattern.schedule.steps)
 
 
-def _planned_steps(planned: Any) -> list[dict[str, Any]]:
+def footstep_records(planned: Any) -> list[dict[str, Any]]:
+    """Planned steps (``PlannedStep``) as ``/walker/footsteps`` entries."""
     return [
         {
             "side": p.step.side,
@@ -663,7 +664,7 @@ def run_scenario(
         log.scene(0.0, robot_entities(robot_geoms(robot)))
         log.event(0.0, "start", scenario.name)
         initial = sim.planner.pattern
-        log.footsteps(0.0, _planned_steps(initial.schedule.steps), initial.solve_ms)
+        log.footsteps(0.0, footstep_records(initial.schedule.steps), initial.solve_ms)
         loop = _Loop(scenario, sim, log, push_bodies, recorder, bar)
         with _signal_flag() as flag, _mujoco_warning_messages() as mujoco_messages:
             try:
