@@ -129,11 +129,16 @@ class MultibodyZmp:
         qacc = (padded[2:] - 2.0 * padded[1:-1] + padded[:-2]) / (dt * dt)
         return HorizonMotion(qpos[1:], qvel, qacc)
 
-    def zmp(self, motion: HorizonMotion) -> np.ndarray:
+    def zmp(self, motion: HorizonMotion, still_from: int | None = None) -> np.ndarray:
         """Multi-body ZMP at every sample from ``mj_inverse``, shape (N, 2)."""
         m, d, robot = self.model, self.data, self.robot
         n = motion.qpos.shape[0]
         idx = np.arange(0, n, self.stride)
+        if still_from is not None and self.stride > 1 and still_from < n:
+            # The final double-support hold: feet still, CoM settling; a coarse grid
+            # follows its slow multi-body ZMP as well as the fine one.
+            coarse = 4 * self.stride
+            idx = np.concatenate([idx[idx < still_from], np.arange(still_from, n, coarse)])
         if idx[-1] != n - 1:
             idx = np.append(idx, n - 1)
         wrench = np.empty((len(idx), 6))
@@ -166,7 +171,9 @@ class MultibodyZmp:
         t0 = time.perf_counter()
         motion = self.motion(pattern)
         t1 = time.perf_counter()
-        zmp = self.zmp(motion)
+        hold = pattern.schedule.phases[-1]
+        still_from = pattern.index(hold.t_start_s) if hold.kind == "double" else None
+        zmp = self.zmp(motion, still_from)
         t2 = time.perf_counter()
         self.timing_ms["ik"] += 1e3 * (t1 - t0)
         self.timing_ms["inverse_dynamics"] += 1e3 * (t2 - t1)
