@@ -27,7 +27,7 @@ from walker.model import COM_SENSOR, GYRO_SENSOR, JOINT_NAMES, SIDES, RobotModel
 from walker.planning.config import WalkConfig
 from walker.planning.footsteps import Side, StepLimits, WalkParameters, other_side
 from walker.planning.online import HORIZON_STEPS, Regeneration
-from walker.runner import footstep_records
+from walker.runner import describe_command, footstep_records
 from walker.simulation import ControlRecord, WalkingSimulation
 from walker.stabilizer import StabilizerGains
 
@@ -142,14 +142,6 @@ def command_from_velocity(
         sx_m=float(np.clip(vx * step_s, limits.sx_min_m, limits.sx_max_m)),
         sy_m=float(np.clip(sy, limits.sy_min_m, limits.sy_max_m)),
         stheta_rad=float(np.clip(wz * step_s, -limits.stheta_max_rad, limits.stheta_max_rad)),
-    )
-
-
-def _describe_command(command: WalkParameters) -> str:
-    """The ``command`` event's detail, as the scenario runner writes it."""
-    return (
-        f"sx={command.sx_m:g} m sy={command.sy_m:g} m "
-        f"stheta={math.degrees(command.stheta_rad):g} deg"
     )
 
 
@@ -377,12 +369,9 @@ class HRP2LWalkEnv(MujocoEnv, utils.EzPickle):
             raise LogError(f"{self._log_dir}: log_path must be an existing directory")
 
         self.robot = RobotModel(xml_file)
-        probe = mujoco.MjData(self.robot.model)
-        self.robot.reset_home(probe)
-        com_height_m = float(probe.subtree_com[self.robot.pelvis_body][2])
         self.sim = WalkingSimulation(
             self.robot,
-            WalkConfig(com_height_m=com_height_m),
+            WalkConfig(com_height_m=self.robot.home_com_height_m),
             StabilizerGains(enabled=bool(stabilizer)),
         )
         self._stabilizer = bool(stabilizer)
@@ -550,7 +539,7 @@ class HRP2LWalkEnv(MujocoEnv, utils.EzPickle):
         for _ in range(self._control_periods):
             self._command = command if command is not None else self._velocity_command()
             if self._log is not None and self._command != self._logged_command:
-                self._log.event(sim.time_s, "command", _describe_command(self._command))
+                self._log.event(sim.time_s, "command", describe_command(self._command))
                 self._logged_command = self._command
             rec = sim.step(self._command)
             measured = rec.state["zmp_measured"]

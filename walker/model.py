@@ -149,6 +149,10 @@ class RobotModel:
         except KeyError as exc:
             raise ModelError(f"{self.path}: the model lacks a required element: {exc}") from exc
         self.total_mass_kg = float(m.body_subtreemass[self.pelvis_body])
+        home = mujoco.MjData(m)
+        self.reset_home(home)
+        # The default cart height z_c: the CoM height at the ``home`` keyframe, m.
+        self.home_com_height_m = float(home.subtree_com[self.pelvis_body][2])
         self.sha256 = hashlib.sha256(self._model_text()).hexdigest()
         geom = m.geom(self.sole_geom["left"])
         self.sole_size_m = (2.0 * float(geom.size[0]), 2.0 * float(geom.size[1]))

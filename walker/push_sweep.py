@@ -17,7 +17,6 @@ import json
 import sys
 from dataclasses import asdict, dataclass
 
-import mujoco
 import numpy as np
 
 from walker.model import RobotModel
@@ -61,11 +60,9 @@ class SweepResult:
 def survives(robot: RobotModel, case: str, stabilizer: bool, impulse_ns: float) -> bool:
     """Whether the robot is still up ``RECOVERY_S`` after one push of ``impulse_ns``."""
     axis, sign, walking = CASES[case]
-    data = mujoco.MjData(robot.model)
-    robot.reset_home(data)
-    walk = WalkConfig(com_height_m=float(data.subtree_com[robot.pelvis_body][2]))
+    walk = WalkConfig(com_height_m=robot.home_com_height_m)
     sim = WalkingSimulation(robot, walk, StabilizerGains(enabled=stabilizer), max_steps=12)
-    command = WalkParameters(0.15, walk_width(sim), 0.0) if walking else None
+    command = WalkParameters(0.15, sim.limits.stance_width_m, 0.0) if walking else None
     t_push = WALK_PUSH_T_S if walking else STAND_PUSH_T_S
     force = sign * impulse_ns / PUSH_S
     while sim.time_s < t_push + RECOVERY_S and not sim.fell:
@@ -75,11 +72,6 @@ def survives(robot: RobotModel, case: str, stabilizer: bool, impulse_ns: float) 
         )
         sim.step(command)
     return not sim.fell
-
-
-def walk_width(sim: WalkingSimulation) -> float:
-    """The stance width of the model (the straight-walking sy)."""
-    return sim.limits.stance_width_m
 
 
 def sweep(

@@ -168,9 +168,7 @@ class RunResult:
 
 def home_com_height_m(robot: RobotModel) -> float:
     """Height of the CoM at the ``home`` keyframe, m (the default cart height)."""
-    data = mujoco.MjData(robot.model)
-    robot.reset_home(data)
-    return float(data.subtree_com[robot.pelvis_body][2])
+    return robot.home_com_height_m
 
 
 def walk_config(scenario: Scenario, robot: RobotModel) -> WalkConfig:
@@ -301,7 +299,8 @@ def _finite(sim: WalkingSimulation, record: Any) -> bool:
     )
 
 
-def _describe_command(command: WalkParameters | None) -> str:
+def describe_command(command: WalkParameters | None) -> str:
+    """The detail of a ``command`` event."""
     if command is None:
         return "stand"
     if command.stop:
@@ -422,10 +421,6 @@ def _median(values: list[float]) -> float:
     return float(statistics.median(values)) if values else math.nan
 
 
-def _nan_for_none(metrics: dict[str, Any]) -> dict[str, Any]:
-    return {k: (math.nan if v is None else v) for k, v in metrics.items()}
-
-
 @dataclass
 class _Tally:
     """What the loop accumulates for the result."""
@@ -519,7 +514,7 @@ class _Loop:
             tally.end_s = t
             command = command_at(scenario, t)
             if command != last_command:
-                log.event(t, "command", _describe_command(command))
+                log.event(t, "command", describe_command(command))
                 last_command = command
             self._apply_pushes(t)
             if self.recorder is not None:
@@ -696,33 +691,30 @@ def _result(
     stabilizer: bool,
     wall_time_s: float,
 ) -> RunResult:
-    metrics: dict[str, Any] = compute_metrics(tally.states, robot.sole_size_m).as_dict()
-    metrics["fell"] = tally.fell
+    measured = compute_metrics(tally.states, robot.sole_size_m)
+    # NaN stays NaN here (an expectation on a NaN metric fails); only JSON needs None.
+    metrics: dict[str, Any] = {**asdict(measured), "fell": tally.fell}
     metrics["end_reason"] = tally.end_reason
     checked = []
     for expectation in scenario.expect:
-        value, ok = expectation.check(_nan_for_none(metrics))
+        value, ok = expectation.check(metrics)
         checked.append(ExpectationResult(expectation.key, value, expectation.limit, ok))
     passed = all(e.passed for e in checked) and not tally.fell and tally.end_reason == "completed"
-
-    def metric(name: str) -> float:
-        value = metrics.get(name)
-        return math.nan if value is None else float(value)
 
     return RunResult(
         scenario=scenario.name,
         passed=passed,
         fell=tally.fell,
         end_reason=tally.end_reason,
-        sim_time_s=metric("sim_time_s"),
+        sim_time_s=measured.sim_time_s,
         wall_time_s=wall_time_s,
-        zmp_error_rms_mm=metric("zmp_error_rms_mm"),
-        zmp_error_max_mm=metric("zmp_error_max_mm"),
-        zmp_margin_min_mm=metric("zmp_margin_min_mm"),
-        ft_zmp_rms_mm=metric("ft_zmp_rms_mm"),
-        distance_m=metric("distance_m"),
-        distance_planned_m=metric("distance_planned_m"),
-        distance_error_ratio=metric("distance_error_ratio"),
+        zmp_error_rms_mm=measured.zmp_error_rms_mm,
+        zmp_error_max_mm=measured.zmp_error_max_mm,
+        zmp_margin_min_mm=measured.zmp_margin_min_mm,
+        ft_zmp_rms_mm=measured.ft_zmp_rms_mm,
+        distance_m=measured.distance_m,
+        distance_planned_m=measured.distance_planned_m,
+        distance_error_ratio=measured.distance_error_ratio,
         steps=tally.steps,
         max_step_offset_m=tally.max_step_offset_m,
         ik_error_max_mm=1e3 * tally.ik_error_max_m,

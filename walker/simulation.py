@@ -35,6 +35,8 @@ from walker.stabilizer import Stabilizer, StabilizerGains
 
 ANKLE_PITCH, ANKLE_ROLL = 4, 5  # within one leg's six joints (HRP-2 order)
 SETTLE_S = 0.3
+# Bounds of the swing-sole correction: x, y, z (m), roll, pitch (rad).
+SWING_CORRECTION_MAX = np.array([0.01, 0.01, 0.005, 0.02, 0.02])
 
 
 @dataclass(frozen=True)
@@ -176,7 +178,6 @@ class WalkingSimulation:
         self._qpos_hist: list[np.ndarray] = []
         self._com_ref_vel = np.zeros(3)
         self._swing_correction: dict[str, np.ndarray] = {side: np.zeros(5) for side in SIDES}
-        self._swing_correction_max = np.array([0.01, 0.01, 0.005, 0.02, 0.02])
         self._last_dcm_error = np.zeros(2)
         self.last_measurement: ZmpMeasurement | None = None
         self.ik_error_max_m = 0.0
@@ -232,7 +233,7 @@ class WalkingSimulation:
 
         pattern = self.planner.pattern
         k = pattern.index(t)
-        pelvis, yaw, soles = self._reference(k)
+        _, _, soles = self._reference(k)
         support = SUPPORT_NAMES[int(pattern.sampled.support[k])]
         planned_contact = {
             "left": support in ("double", "left"),
@@ -279,8 +280,8 @@ class WalkingSimulation:
         pelvis_next, yaw_next, soles_next = self._reference(k + self.loop.reference_lead_samples)
         if out is not None:
             self._update_swing_correction(dt, support, soles, meas, dcm_error)
-            soles_next = {}
-            for side, pose in self._reference(k + self.loop.reference_lead_samples)[2].items():
+            planned_soles, soles_next = soles_next, {}
+            for side, pose in planned_soles.items():
                 corr = self._swing_correction[side]
                 soles_next[side] = np.array(
                     [
@@ -372,7 +373,7 @@ class WalkingSimulation:
                 corr += error * dt / tau
             else:
                 corr -= corr * min(1.0, dt / 0.05)
-            np.clip(corr, -self._swing_correction_max, self._swing_correction_max, out=corr)
+            np.clip(corr, -SWING_CORRECTION_MAX, SWING_CORRECTION_MAX, out=corr)
 
     def _support_weights(self, pattern: Any, k: int) -> dict[str, float]:
         """Share of the ground wrench per foot: the support foot, or in double support
