@@ -15,6 +15,8 @@ in double support) and mapped to the joints with the sole Jacobians:
 
 from __future__ import annotations
 
+import copy
+
 import mujoco
 import numpy as np
 
@@ -30,7 +32,7 @@ class TorqueFeedforward:
 
     def __init__(self, robot: RobotModel) -> None:
         self.robot = robot
-        self.model = mujoco.MjModel.from_xml_path(str(robot.path))
+        self.model = copy.deepcopy(robot.model)  # a copy, not a second compile
         self.model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
         self.data = mujoco.MjData(self.model)
         act = robot.actuator

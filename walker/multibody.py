@@ -15,6 +15,7 @@ ZMP correction of the cart-table CoM.
 
 from __future__ import annotations
 
+import copy
 import time
 from dataclasses import dataclass, replace
 
@@ -61,7 +62,7 @@ class MultibodyZmp:
         self.robot = robot
         self.iterations = iterations
         self.stride = stride
-        self.model = mujoco.MjModel.from_xml_path(str(robot.path))
+        self.model = copy.deepcopy(robot.model)  # a copy, not a second compile
         self.model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
         self.data = mujoco.MjData(self.model)
         robot.reset_home(self.data)

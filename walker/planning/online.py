@@ -10,6 +10,7 @@ ZMP correction, which needs MuJoCo) is applied to every new pattern.
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -178,8 +179,6 @@ class OnlinePlanner:
         Returns:
             The regeneration record; ``self.pattern`` is the new pattern.
         """
-        import time
-
         start = time.perf_counter()
         old = self.pattern
         k = old.index(t_s)
