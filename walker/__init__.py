@@ -7,6 +7,6 @@ try:
 except PackageNotFoundError:  # running from a source tree that is not installed
     __version__ = "0.0.0+unknown"
 
-from walker.env_registration import register_envs  # noqa: E402
+from walker.frontends.env_registration import register_envs  # noqa: E402
 
 register_envs()

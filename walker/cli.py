@@ -102,7 +102,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         _default_gl_for_video()
     _import_mujoco()
     from walker.model import RobotModel
-    from walker.runner import run_scenario
+    from walker.frontends.run import run_scenario
     from walker.scenario import load_scenario
 
     robot = RobotModel(args.model)
@@ -165,7 +165,7 @@ def _run_summary(result: dict[str, Any]) -> str:
 def _cmd_plan(args: argparse.Namespace) -> int:
     _import_mujoco()
     from walker.model import RobotModel
-    from walker.runner import check_output_path, plan_scenario
+    from walker.frontends.run import check_output_path, plan_scenario
     from walker.scenario import load_scenario
 
     robot = RobotModel(args.model)
@@ -175,7 +175,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     plan = plan_scenario(scenario, robot=robot)
     plot = None
     if args.plot is not None:
-        from walker.plan_plot import plot_plan
+        from walker.frontends.plan_plot import plot_plan
 
         plot = str(plot_plan(plan, args.plot, robot.sole_size_m))
     if args.json:
@@ -212,9 +212,9 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
 
 def _cmd_report(args: argparse.Namespace) -> int:
-    from walker.mcap_log import read_log
-    from walker.report import plot_report, report_metrics
-    from walker.runner import check_output_path
+    from walker.logs.mcap_log import read_log
+    from walker.frontends.report import plot_report, report_metrics
+    from walker.frontends.run import check_output_path
 
     if args.plot is not None:
         check_output_path(Path(args.plot), "plot")
@@ -239,7 +239,7 @@ def _cmd_report(args: argparse.Namespace) -> int:
 
 def _cmd_bench(args: argparse.Namespace) -> int:
     _import_mujoco()
-    from walker.bench import main_bench
+    from walker.frontends.bench import main_bench
 
     return main_bench(args)
 

@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING
 import pytest
 
 import walker
-from walker.mcap_log import read_log
+from walker.logs.mcap_log import read_log
 
 if TYPE_CHECKING:
     from walker.model import RobotModel
@@ -222,7 +222,7 @@ def test_video(tmp_path: Path, robot: RobotModel) -> None:
     pytest.importorskip("imageio")
     pytest.importorskip("imageio_ffmpeg")
     from walker.errors import WalkerError
-    from walker.runner import run_scenario
+    from walker.frontends.run import run_scenario
     from walker.scenario import load_scenario
 
     scenario = load_scenario(standing_scenario(tmp_path, 0.1))
@@ -240,9 +240,9 @@ def test_video(tmp_path: Path, robot: RobotModel) -> None:
 def test_error_in_the_loop_is_logged_and_raised(
     tmp_path: Path, robot: RobotModel, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    from walker.runner import run_scenario
+    from walker.frontends.run import run_scenario
     from walker.scenario import load_scenario
-    from walker.simulation import WalkingSimulation
+    from walker.control.simulation import WalkingSimulation
 
     calls = {"n": 0}
     step = WalkingSimulation.step

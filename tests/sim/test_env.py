@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-import walker.env_registration as registration
-from walker.env import (
+import walker.frontends.env_registration as registration
+from walker.frontends.env import (
     OBSERVATION_LAYOUT,
     HRP2LWalkEnv,
     action_from_command,
@@ -19,7 +19,7 @@ from walker.env import (
     command_from_velocity,
 )
 from walker.errors import ActionError, ConfigError, LogError
-from walker.mcap_log import read_log
+from walker.logs.mcap_log import read_log
 from walker.planning.footsteps import StepLimits
 
 pytestmark = pytest.mark.sim

@@ -6,7 +6,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from walker.leg_ik import leg_ik
+from walker.control.leg_ik import leg_ik
 from walker.model import SIDES, RobotModel
 
 pytestmark = pytest.mark.sim

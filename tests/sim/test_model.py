@@ -8,7 +8,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from walker.measurement import ZmpSensors
+from walker.control.measurement import ZmpSensors
 from walker.metrics import signed_distance_inside, sole_corners
 from walker.model import JOINT_NAMES, ROOT_JOINT, SIDES, SOLE_GEOM, RobotModel
 

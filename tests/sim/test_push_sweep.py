@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from walker.push_sweep import survives
+from walker.frontends.push_sweep import survives
 
 pytestmark = pytest.mark.sim
 

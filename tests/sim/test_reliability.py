@@ -29,9 +29,9 @@ from mcap.writer import Writer
 
 from walker.cli import main
 from walker.errors import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_INTERNAL, ActionError, ModelError
-from walker.mcap_log import read_log
+from walker.logs.mcap_log import read_log
 from walker.model import RobotModel, default_model_dir
-from walker.simulation import ControlRecord, WalkingSimulation
+from walker.control.simulation import ControlRecord, WalkingSimulation
 
 pytestmark = pytest.mark.sim
 
@@ -402,7 +402,7 @@ def test_report_on_a_truncated_log_reports_what_it_holds(
 
 
 def test_env_rejects_bad_actions_and_keeps_going() -> None:
-    from walker.env import HRP2LWalkEnv
+    from walker.frontends.env import HRP2LWalkEnv
 
     env = HRP2LWalkEnv()
     env.reset(seed=0)

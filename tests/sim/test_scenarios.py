@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from walker.runner import run_scenario
+from walker.frontends.run import run_scenario
 from walker.scenario import load_scenario
 
 pytestmark = pytest.mark.sim

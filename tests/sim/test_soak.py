@@ -3,7 +3,7 @@
 Every :data:`COMMAND_PERIOD_S` (two steps) a new joystick command is drawn from a seeded
 ``np.random.Generator``: with probability :data:`STOP_PROBABILITY` a stop (close the
 feet and stand until the next command), otherwise (sx, sy, stheta) uniform in
-:data:`COMMAND_RANGES`. The loop is :class:`~walker.simulation.WalkingSimulation`
+:data:`COMMAND_RANGES`. The loop is :class:`~walker.control.simulation.WalkingSimulation`
 itself, with no log, so that what is measured is the controller and the physics.
 
 The resident set size (``VmRSS``) is read after the first simulated minute, when the
@@ -27,9 +27,9 @@ import pytest
 
 from walker.model import RobotModel
 from walker.planning.footsteps import StepLimits, WalkParameters
-from walker.runner import stabilizer_gains, walk_config
+from walker.frontends.run import stabilizer_gains, walk_config
 from walker.scenario import parse_scenario
-from walker.simulation import WalkingSimulation
+from walker.control.simulation import WalkingSimulation
 
 pytestmark = [pytest.mark.sim, pytest.mark.soak]
 

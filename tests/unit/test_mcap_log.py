@@ -11,7 +11,7 @@ import pytest
 from mcap.reader import make_reader
 
 from walker.errors import LogError
-from walker.mcap_log import (
+from walker.logs.mcap_log import (
     TOPIC_SCENE,
     TOPIC_STATE,
     TOPIC_TF,

@@ -9,9 +9,9 @@ from pathlib import Path
 import pytest
 
 from walker.errors import LogError
-from walker.mcap_log import McapLogWriter, read_log
+from walker.logs.mcap_log import McapLogWriter, read_log
 from walker.metrics import compute_metrics
-from walker.report import plot_report, report_metrics
+from walker.frontends.report import plot_report, report_metrics
 
 SOLE_SIZE_M = (0.24, 0.14)
 METADATA = {"scenario": "", "version": "0", "model_sha256": "0", "sole_size_m": "[0.24, 0.14]"}

@@ -9,7 +9,7 @@ import pytest
 
 from walker.errors import ConfigError
 from walker.metrics import signed_distance_inside
-from walker.stabilizer import Stabilizer, StabilizerGains, project_into_polygon
+from walker.control.stabilizer import Stabilizer, StabilizerGains, project_into_polygon
 
 OMEGA = math.sqrt(9.81 / 0.8)
 POSITION_TOLERANCE_M = 1e-12

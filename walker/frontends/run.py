@@ -1,6 +1,6 @@
 """``walker run``: one scenario through the closed loop, logged to MCAP and scored.
 
-:func:`run_scenario` builds a :class:`~walker.simulation.WalkingSimulation` from a
+:func:`run_scenario` builds a :class:`~walker.control.simulation.WalkingSimulation` from a
 :class:`~walker.scenario.Scenario`, feeds it the joystick timeline and the pushes one
 control period at a time, logs every period, and returns a :class:`RunResult`: the run
 metrics (the same :func:`~walker.metrics.compute_metrics` that ``walker report`` runs on
@@ -40,10 +40,10 @@ import numpy as np
 
 import walker
 from walker.errors import ConfigError, LogError, ModelError, ScenarioError, WalkerError
-from walker.mcap_log import McapLogWriter, marker_entities, robot_entities
+from walker.logs.mcap_log import McapLogWriter, marker_entities, robot_entities
 from walker.metrics import compute_metrics
 from walker.model import JOINT_NAMES, RobotModel
-from walker.multibody import MultibodyZmp
+from walker.control.multibody import MultibodyZmp
 from walker.planning.config import WalkConfig
 from walker.planning.footsteps import (
     Footstep,
@@ -62,8 +62,8 @@ from walker.planning.schedule import (
     sample_schedule,
 )
 from walker.scenario import Scenario, command_at
-from walker.simulation import WalkingSimulation
-from walker.stabilizer import StabilizerGains
+from walker.control.simulation import WalkingSimulation
+from walker.control.stabilizer import StabilizerGains
 
 TF_EVERY = 4
 """Log ``/tf`` every this many control periods (50 Hz at 5 ms)."""
@@ -254,7 +254,7 @@ def robot_bodies(robot: RobotModel) -> list[int]:
 
 
 def robot_geoms(robot: RobotModel) -> list[dict[str, Any]]:
-    """The robot's visual geoms as :func:`~walker.mcap_log.robot_entities` records.
+    """The robot's visual geoms as :func:`~walker.logs.mcap_log.robot_entities` records.
 
     Geoms of the ``visual`` group (2) when the model has any, else every geom of the
     robot; planes (the floor) are never included.

@@ -15,6 +15,6 @@ def register_envs() -> None:
         return
     gymnasium.register(
         id=ENV_ID,
-        entry_point="walker.env:HRP2LWalkEnv",
+        entry_point="walker.frontends.env:HRP2LWalkEnv",
         max_episode_steps=MAX_EPISODE_STEPS,
     )

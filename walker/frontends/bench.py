@@ -49,15 +49,15 @@ import numpy as np
 
 from walker.errors import EXIT_OK, WalkerError
 from walker.model import RobotModel
-from walker.multibody import MultibodyZmp
+from walker.control.multibody import MultibodyZmp
 from walker.planning import cart_table
 from walker.planning.config import WalkConfig
 from walker.planning.footsteps import StepLimits
 from walker.planning.online import OnlinePlanner
 from walker.planning.pattern import Pattern, solve_pattern
-from walker.runner import home_stance, run_scenario, stabilizer_gains, walk_config
+from walker.frontends.run import home_stance, run_scenario, stabilizer_gains, walk_config
 from walker.scenario import Scenario, command_at, load_scenario
-from walker.simulation import SETTLE_S, LoopSettings, WalkingSimulation
+from walker.control.simulation import SETTLE_S, LoopSettings, WalkingSimulation
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO_DIR = ROOT / "scenarios"

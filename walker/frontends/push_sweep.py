@@ -1,4 +1,4 @@
-"""``python -m walker.push_sweep``: the largest push each loop survives.
+"""``python -m walker.frontends.push_sweep``: the largest push each loop survives.
 
 A 0.1 s force on the pelvis, its impulse stepped on a grid (2 N·s by default) from
 10 N·s until two pushes in a row topple the robot; the figure reported is the largest
@@ -22,8 +22,8 @@ import numpy as np
 from walker.model import RobotModel
 from walker.planning.config import WalkConfig
 from walker.planning.footsteps import WalkParameters
-from walker.simulation import WalkingSimulation
-from walker.stabilizer import StabilizerGains
+from walker.control.simulation import WalkingSimulation
+from walker.control.stabilizer import StabilizerGains
 
 PUSH_S = 0.1
 WALK_PUSH_T_S = 3.75  # mid single support of the fourth step (steps start at 1.0 + 0.8 k s)
@@ -91,7 +91,7 @@ def sweep(
 
 def main(argv: list[str] | None = None) -> int:
     """Run the sweep and print a table (or JSON lines with ``--json``)."""
-    parser = argparse.ArgumentParser(prog="python -m walker.push_sweep", description=__doc__)
+    parser = argparse.ArgumentParser(prog="python -m walker.frontends.push_sweep", description=__doc__)
     parser.add_argument("--case", choices=sorted(CASES), action="append", help="default: all")
     parser.add_argument("--step", type=float, default=2.0, help="grid step, N s (default 2)")
     parser.add_argument("--json", action="store_true", help="one JSON object per line")

@@ -3,7 +3,7 @@
 The agent does not drive the motors: every decision period it either steers the ZMP
 walking stack like a joystick (``action_mode="command"``) or adds joint-angle
 residuals on top of its IK references (``action_mode="joint_residual"``). The physics
-is advanced by :class:`~walker.simulation.WalkingSimulation`, one 5 ms control period
+is advanced by :class:`~walker.control.simulation.WalkingSimulation`, one 5 ms control period
 at a time; :class:`gymnasium.envs.mujoco.MujocoEnv` provides rendering and seeding.
 """
 
@@ -22,14 +22,14 @@ from gymnasium.envs.mujoco.mujoco_env import DEFAULT_SIZE
 
 import walker
 from walker.errors import ActionError, ConfigError, LogError
-from walker.mcap_log import McapLogWriter
+from walker.logs.mcap_log import McapLogWriter
 from walker.model import COM_SENSOR, GYRO_SENSOR, JOINT_NAMES, SIDES, RobotModel
 from walker.planning.config import WalkConfig
 from walker.planning.footsteps import Side, StepLimits, WalkParameters, other_side
 from walker.planning.online import HORIZON_STEPS, Regeneration
-from walker.runner import describe_command, footstep_records
-from walker.simulation import ControlRecord, WalkingSimulation
-from walker.stabilizer import StabilizerGains
+from walker.frontends.run import describe_command, footstep_records
+from walker.control.simulation import ControlRecord, WalkingSimulation
+from walker.control.stabilizer import StabilizerGains
 
 ACTION_MODES = ("command", "joint_residual")
 

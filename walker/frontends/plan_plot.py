@@ -1,6 +1,6 @@
 """``walker plan --plot``: the offline pattern drawn like the book's figures.
 
-Three panels from a :class:`~walker.runner.PlanResult`:
+Three panels from a :class:`~walker.frontends.run.PlanResult`:
 
 * x(t) and y(t): the soles on the floor as bars (the range of the sole along the axis,
   over the time it stands still on the floor), the reference ZMP, the cart-table ZMP
@@ -20,8 +20,8 @@ import numpy as np
 
 from walker.metrics import sole_corners
 from walker.planning.cart_table import zmp_of_com
-from walker.report import finish_ground_plane
-from walker.runner import PlanResult
+from walker.frontends.report import finish_ground_plane
+from walker.frontends.run import PlanResult
 
 _DPI = 120
 _STILL_TOL_M = 1e-9
@@ -58,7 +58,7 @@ def plot_plan(
     """Draw a plan into a PNG.
 
     Args:
-        plan: From :func:`walker.runner.plan_scenario`.
+        plan: From :func:`walker.frontends.run.plan_scenario`.
         png_path: Where to write the figure.
         sole_size_m: Sole (length, width), m.
 

@@ -22,7 +22,7 @@ from dataclasses import dataclass, replace
 import mujoco
 import numpy as np
 
-from walker.leg_ik import leg_ik, rot_z
+from walker.control.leg_ik import leg_ik, rot_z
 from walker.model import SIDES, RobotModel
 from walker.planning.pattern import Pattern, StartConstrainedSolver, apply_correction
 

@@ -21,17 +21,17 @@ import mujoco
 import numpy as np
 
 from walker.errors import ConfigError
-from walker.feedforward import TorqueFeedforward
-from walker.ik import LoopIk
-from walker.measurement import ZmpMeasurement, ZmpSensors
+from walker.control.feedforward import TorqueFeedforward
+from walker.control.ik import LoopIk
+from walker.control.measurement import ZmpMeasurement, ZmpSensors
 from walker.metrics import support_polygon
 from walker.model import COM_SENSOR, COM_VEL_SENSOR, JOINT_NAMES, SIDES, RobotModel
-from walker.multibody import MultibodyZmp, pelvis_yaw
+from walker.control.multibody import MultibodyZmp, pelvis_yaw
 from walker.planning.config import WalkConfig
 from walker.planning.footsteps import Side, StepLimits, WalkParameters, stance_footsteps
 from walker.planning.online import OnlinePlanner, Regeneration
 from walker.planning.schedule import SUPPORT_NAMES
-from walker.stabilizer import Stabilizer, StabilizerGains
+from walker.control.stabilizer import Stabilizer, StabilizerGains
 
 ANKLE_PITCH, ANKLE_ROLL = 4, 5  # within one leg's six joints (HRP-2 order)
 SETTLE_S = 0.3

@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from walker.mcap_log import WalkerLog
+from walker.logs.mcap_log import WalkerLog
 from walker.metrics import compute_metrics, sole_corners, state_array, support_polygon
 
 _POLYGON_PERIOD_S = 0.5
@@ -20,7 +20,7 @@ def report_metrics(log: WalkerLog) -> dict[str, Any]:
     """The run metrics recomputed from a log.
 
     Args:
-        log: A log from :func:`walker.mcap_log.read_log`.
+        log: A log from :func:`walker.logs.mcap_log.read_log`.
 
     Returns:
         :meth:`walker.metrics.RunMetrics.as_dict` (NaN as ``None``) plus ``fell`` (an
@@ -62,7 +62,7 @@ def plot_report(log: WalkerLog, png_path: str | os.PathLike[str]) -> Path:
     the planned support.
 
     Args:
-        log: A log from :func:`walker.mcap_log.read_log`.
+        log: A log from :func:`walker.logs.mcap_log.read_log`.
         png_path: Where to write the figure.
 
     Returns:

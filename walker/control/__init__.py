@@ -1,0 +1,1 @@
+"""The closed loop over MuJoCo: measurement, stabilizer, IK, feedforward, simulation, episode."""

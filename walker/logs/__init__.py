@@ -1,0 +1,1 @@
+"""Run records as MCAP: schemas, the Foxglove scene, the writer, the reader and the episode log."""
