@@ -165,7 +165,8 @@ def _run_summary(result: dict[str, Any]) -> str:
 def _cmd_plan(args: argparse.Namespace) -> int:
     _import_mujoco()
     from walker.model import RobotModel
-    from walker.frontends.run import check_output_path, plan_scenario
+    from walker.frontends.outputs import check_output_path
+    from walker.frontends.plan import plan_scenario
     from walker.scenario import load_scenario
 
     robot = RobotModel(args.model)
@@ -212,9 +213,9 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
 
 def _cmd_report(args: argparse.Namespace) -> int:
-    from walker.logs.mcap_log import read_log
+    from walker.logs.reader import read_log
     from walker.frontends.report import plot_report, report_metrics
-    from walker.frontends.run import check_output_path
+    from walker.frontends.outputs import check_output_path
 
     if args.plot is not None:
         check_output_path(Path(args.plot), "plot")

@@ -49,6 +49,20 @@ class ConfigError(WalkerError, ValueError):
     """A configuration dataclass was built with an invalid value."""
 
 
+class FieldError(ConfigError):
+    """One field of a configuration dataclass holds an invalid value.
+
+    Args:
+        key: The field's name (the scenario parser prefixes its table: ``walk.dt_s``).
+        message: What is wrong and what is allowed.
+    """
+
+    def __init__(self, key: str, message: str) -> None:
+        self.key = key
+        self.message = message
+        super().__init__(f"{key}: {message}")
+
+
 class ModelError(WalkerError):
     """The MJCF model failed to compile or lacks a required element."""
 

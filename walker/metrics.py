@@ -1,8 +1,8 @@
-"""Run metrics computed from ``/walker/state`` records.
+"""Run metrics computed from the state records.
 
-``walker run`` computes them live from the records it logs and ``walker report``
-recomputes them from the log, with the same functions, so both print the same numbers.
-Everything here is numpy on plain records (see ``logs/README.md`` for the fields).
+``walker run`` computes them from the loop's records and ``walker report`` recomputes
+them from the log, through the same columns (:class:`StateSeries`) and the same
+function, so both print the same numbers (see ``logs/README.md`` for the fields).
 """
 
 from __future__ import annotations
@@ -13,6 +13,9 @@ from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
+
+from walker.control.records import ControlPeriod
+from walker.planning.geometry import signed_distance_inside, support_polygon
 
 _FEET = ("left", "right")
 _MIN_PLANNED_DISTANCE_M = 0.1  # below this the ratio would blow up on a stand-still run
@@ -37,110 +40,78 @@ def state_array(states: Sequence[Mapping[str, Any]], key: str, dim: int) -> np.n
     return out
 
 
-def convex_hull(points_xy: np.ndarray) -> np.ndarray:
-    """Convex hull of 2-D points by Andrew's monotone chain.
+@dataclass(frozen=True)
+class StateSeries:
+    """The state records of a run as columns, from the loop's records or from a log.
 
-    Args:
-        points_xy: Points, shape (N, 2).
-
-    Returns:
-        Hull vertices counter-clockwise, without collinear points, shape (K, 2); fewer
-        than three rows when the points are degenerate.
+    Attributes:
+        t_s: Times, shape (N,), s.
+        zmp_measured_xy: Contact-sensor ZMP, (N, 2), m; NaN rows without contact.
+        zmp_planned_xy: Planned ZMP, (N, 2), m.
+        zmp_ft_xy: F/T ZMP, (N, 2), m; NaN rows without a loaded foot.
+        com_xy: Measured CoM, (N, 2), m.
+        com_planned_xy: Planned CoM, (N, 2), m.
+        contact: Whether each foot (left, right) is in contact, (N, 2).
+        soles: Measured sole x, y (m) and yaw (rad) per foot (left, right), (N, 2, 3).
     """
-    # Plain Python floats: for the handful of points of two soles this is several times
-    # faster than numpy's per-element overhead (the loop builds one hull per period).
-    pts = sorted(set(map(tuple, np.asarray(points_xy, dtype=float).reshape(-1, 2).tolist())))
-    if len(pts) < 3:
-        return np.array(pts, dtype=float).reshape(-1, 2)
 
-    def half(sequence: list[tuple[float, float]]) -> list[tuple[float, float]]:
-        chain: list[tuple[float, float]] = []
-        for p in sequence:
-            while len(chain) >= 2:
-                (ox, oy), (ax, ay) = chain[-2], chain[-1]
-                if (ax - ox) * (p[1] - oy) - (ay - oy) * (p[0] - ox) > 0.0:
-                    break
-                chain.pop()
-            chain.append(p)
-        return chain
+    t_s: np.ndarray
+    zmp_measured_xy: np.ndarray
+    zmp_planned_xy: np.ndarray
+    zmp_ft_xy: np.ndarray
+    com_xy: np.ndarray
+    com_planned_xy: np.ndarray
+    contact: np.ndarray
+    soles: np.ndarray
 
-    lower, upper = half(pts), half(pts[::-1])
-    return np.array(lower[:-1] + upper[:-1], dtype=float)
+    @classmethod
+    def from_records(cls, records: Sequence[ControlPeriod]) -> StateSeries:
+        """Columns of the loop's :class:`~walker.control.records.ControlPeriod` records."""
+        n = len(records)
+        nan2 = np.full(2, np.nan)
 
+        def xy(value: np.ndarray | None) -> np.ndarray:
+            return nan2 if value is None else value[:2]
 
-def sole_corners(
-    pos_world_sole: Sequence[float], yaw: float, sole_size_m: Sequence[float]
-) -> np.ndarray:
-    """Corners of a sole rectangle on the ground.
+        soles = np.zeros((n, 2, 3))
+        for i, r in enumerate(records):
+            for j, side in enumerate(_FEET):
+                sole = r.soles[side]
+                soles[i, j] = (sole.p_world_sole[0], sole.p_world_sole[1], sole.yaw_rad)
+        return cls(
+            t_s=np.array([r.t_s for r in records], dtype=float),
+            zmp_measured_xy=np.array([xy(r.zmp_measured_xy) for r in records]).reshape(n, 2),
+            zmp_planned_xy=np.array([r.zmp_planned_xy for r in records]).reshape(n, 2),
+            zmp_ft_xy=np.array([xy(r.zmp_ft_xy) for r in records]).reshape(n, 2),
+            com_xy=np.array([r.p_world_com[:2] for r in records]).reshape(n, 2),
+            com_planned_xy=np.array([r.p_world_com_planned[:2] for r in records]).reshape(n, 2),
+            contact=np.array([[r.in_contact(s) for s in _FEET] for r in records]).reshape(n, 2),
+            soles=soles,
+        )
 
-    Args:
-        pos_world_sole: Sole centre in the world; only x and y are used, m.
-        yaw: Sole yaw about the world z axis, rad.
-        sole_size_m: (length along the sole's x, width along its y), m.
-
-    Returns:
-        Corners counter-clockwise, shape (4, 2), m.
-    """
-    half_l, half_w = 0.5 * float(sole_size_m[0]), 0.5 * float(sole_size_m[1])
-    local = np.array([[half_l, half_w], [-half_l, half_w], [-half_l, -half_w], [half_l, -half_w]])
-    c, s = math.cos(yaw), math.sin(yaw)
-    R_world_sole = np.array([[c, -s], [s, c]])
-    return local @ R_world_sole.T + np.asarray(pos_world_sole, dtype=float)[:2]
-
-
-def support_polygon(
-    feet: Mapping[str, Mapping[str, Any]],
-    contact: Mapping[str, bool],
-    sole_size_m: Sequence[float],
-) -> np.ndarray:
-    """Support polygon: convex hull of the soles in contact.
-
-    Args:
-        feet: ``{"left": {"pos": [x, y, z], "yaw": rad}, "right": {...}}``, world frame.
-        contact: ``{"left": bool, "right": bool}``.
-        sole_size_m: Sole (length, width), m.
-
-    Returns:
-        Vertices counter-clockwise, shape (K, 2), m; shape (0, 2) with no foot in contact.
-    """
-    corners = [
-        sole_corners(feet[side]["pos"], float(feet[side]["yaw"]), sole_size_m)
-        for side in _FEET
-        if contact.get(side, False)
-    ]
-    if not corners:
-        return np.zeros((0, 2))
-    return convex_hull(np.vstack(corners))
-
-
-def signed_distance_inside(point_xy: Sequence[float], polygon: np.ndarray) -> float:
-    """Signed distance from a point to the boundary of a convex polygon.
-
-    Args:
-        point_xy: The point, m.
-        polygon: Convex polygon, counter-clockwise, shape (K, 2), m.
-
-    Returns:
-        The distance to the nearest edge, positive inside and negative outside, m. NaN
-        for an empty polygon; a polygon of one or two points has no inside.
-    """
-    poly = np.asarray(polygon, dtype=float).reshape(-1, 2)
-    p = np.asarray(point_xy, dtype=float)[:2]
-    if len(poly) == 0:
-        return math.nan
-    if len(poly) == 1:
-        return -float(np.linalg.norm(p - poly[0]))
-    a = poly
-    b = np.roll(poly, -1, axis=0)
-    ab = b - a
-    ap = p - a
-    length_sq = np.einsum("ij,ij->i", ab, ab)
-    s = np.clip(np.einsum("ij,ij->i", ap, ab) / np.where(length_sq > 0, length_sq, 1.0), 0, 1)
-    distance = float(np.min(np.linalg.norm(ap - s[:, None] * ab, axis=1)))
-    # Inside a counter-clockwise convex polygon the point is left of every edge.
-    cross = ab[:, 0] * ap[:, 1] - ab[:, 1] * ap[:, 0]
-    inside = len(poly) >= 3 and bool(np.all(cross >= 0.0))
-    return distance if inside else -distance
+    @classmethod
+    def from_log(cls, states: Sequence[Mapping[str, Any]]) -> StateSeries:
+        """Columns of ``/walker/state`` messages read back from a log."""
+        n = len(states)
+        contact = np.zeros((n, 2), dtype=bool)
+        soles = np.full((n, 2, 3), np.nan)
+        for i, state in enumerate(states):
+            feet, touching = state.get("feet") or {}, state.get("contact") or {}
+            for j, side in enumerate(_FEET):
+                contact[i, j] = bool(touching.get(side, False))
+                foot = feet.get(side)
+                if foot:
+                    soles[i, j] = (foot["pos"][0], foot["pos"][1], foot["yaw"])
+        return cls(
+            t_s=np.array([s.get("t", math.nan) for s in states], dtype=float),
+            zmp_measured_xy=state_array(states, "zmp_measured", 2),
+            zmp_planned_xy=state_array(states, "zmp_planned", 2),
+            zmp_ft_xy=state_array(states, "zmp_ft", 2),
+            com_xy=state_array(states, "com", 2),
+            com_planned_xy=state_array(states, "com_planned", 2),
+            contact=contact,
+            soles=soles,
+        )
 
 
 @dataclass(frozen=True)
@@ -195,29 +166,30 @@ def _xy_distance(xy: np.ndarray) -> float:
     return float(np.linalg.norm(xy[-1] - xy[0]))
 
 
-def compute_metrics(
-    states: Sequence[Mapping[str, Any]], sole_size_m: Sequence[float]
-) -> RunMetrics:
+def compute_metrics(series: StateSeries, sole_size_m: Sequence[float]) -> RunMetrics:
     """Compute the run metrics from the state records.
 
-    The ZMP metrics use the samples whose ``zmp_measured`` is not null:
+    The ZMP metrics use the samples with a measured ZMP (a foot on the ground):
 
     .. math::
 
         e_k = \\lVert z^{meas}_k - z^{plan}_k \\rVert, \\quad
         \\mathrm{rms} = \\sqrt{\\tfrac{1}{K} \\textstyle\\sum_k e_k^2}
 
+    The margin is the signed distance of the measured ZMP inside the support polygon of
+    the measured soles in contact.
+
     Args:
-        states: ``/walker/state`` records in time order.
+        series: The run's states (:meth:`StateSeries.from_records` or ``from_log``).
         sole_size_m: Sole (length, width), m.
 
     Returns:
         The metrics; fields without data are NaN. Never raises on empty input.
     """
-    n = len(states)
-    zmp_measured = state_array(states, "zmp_measured", 2)
-    zmp_planned = state_array(states, "zmp_planned", 2)
-    zmp_ft = state_array(states, "zmp_ft", 2)
+    n = len(series.t_s)
+    zmp_measured, zmp_planned, zmp_ft = (
+        series.zmp_measured_xy, series.zmp_planned_xy, series.zmp_ft_xy
+    )  # fmt: skip
     has_zmp = ~np.isnan(zmp_measured).any(axis=1)
 
     error_m = np.linalg.norm(zmp_measured - zmp_planned, axis=1)[has_zmp]
@@ -228,19 +200,16 @@ def compute_metrics(
 
     margins_m = []
     for i in np.flatnonzero(has_zmp):
-        state = states[int(i)]
-        feet, contact = state.get("feet"), state.get("contact")
-        if not feet or not contact:
+        touching = [j for j in range(2) if series.contact[i, j]]
+        if not touching or np.isnan(series.soles[i, touching]).any():
             continue
-        polygon = support_polygon(feet, contact, sole_size_m)
+        polygon = support_polygon([tuple(series.soles[i, j]) for j in touching], sole_size_m)
         margin = signed_distance_inside(zmp_measured[i], polygon)
         if not math.isnan(margin):
             margins_m.append(margin)
 
-    com = state_array(states, "com", 2)
-    com_planned = state_array(states, "com_planned", 2)
-    distance_m = _xy_distance(com)
-    distance_planned_m = _xy_distance(com_planned)
+    distance_m = _xy_distance(series.com_xy)
+    distance_planned_m = _xy_distance(series.com_planned_xy)
     ratio = abs(distance_m - distance_planned_m) / max(distance_planned_m, _MIN_PLANNED_DISTANCE_M)
 
     return RunMetrics(
@@ -251,7 +220,7 @@ def compute_metrics(
         distance_m=distance_m,
         distance_planned_m=distance_planned_m,
         distance_error_ratio=float(ratio),
-        sim_time_s=float(states[-1].get("t", math.nan)) if n else math.nan,
+        sim_time_s=float(series.t_s[-1]) if n else math.nan,
         samples=n,
         contact_samples=int(np.count_nonzero(has_zmp)),
     )

@@ -29,8 +29,12 @@ from collections.abc import Collection, Mapping
 from dataclasses import dataclass
 from typing import Any, Literal
 
-from walker.errors import ConfigError, ScenarioError, WalkParameterError
-from walker.planning.footsteps import Side, StepLimits, WalkParameters
+from walker.control.episode import Push
+from walker.control.stabilizer import StabilizerGains
+from walker.errors import FieldError, ScenarioError, WalkParameterError
+from walker.planning.config import WalkConfig
+from walker.planning.footsteps import StepLimits, WalkParameters
+from walker.planning.validation import check_range, require
 
 METRICS: tuple[str, ...] = (
     "zmp_error_rms_mm",
@@ -49,104 +53,6 @@ NO_FALL = "no_fall"
 Bound = Literal["max", "min", "equal"]
 
 
-class _FieldError(ConfigError):
-    """A dataclass field holds an invalid value; ``key`` is relative to the dataclass."""
-
-    def __init__(self, key: str, message: str) -> None:
-        self.key = key
-        self.message = message
-        super().__init__(f"{key}: {message}")
-
-
-def _require(ok: bool, key: str, message: str) -> None:
-    if not ok:
-        raise _FieldError(key, message)
-
-
-def _check_range(
-    key: str,
-    value: float,
-    low: float | None = None,
-    high: float | None = None,
-    *,
-    low_open: bool = False,
-    high_open: bool = False,
-    unit: str = "",
-) -> None:
-    """Raise unless ``value`` is finite and inside the interval given by the bounds."""
-    lo = "-inf" if low is None else f"{low:g}"
-    hi = "inf" if high is None else f"{high:g}"
-    opening = "(" if low_open or low is None else "["
-    closing = ")" if high_open or high is None else "]"
-    interval = f"{opening}{lo}, {hi}{closing}"
-    ok = math.isfinite(value)
-    if ok and low is not None:
-        ok = value > low if low_open else value >= low
-    if ok and high is not None:
-        ok = value < high if high_open else value <= high
-    suffix = f" {unit}" if unit else ""
-    _require(ok, key, f"got {value:g}{suffix}; allowed {interval}{suffix}")
-
-
-@dataclass(frozen=True)
-class WalkSettings:
-    """Timing and geometry of the walk (the ``[walk]`` table).
-
-    Attributes:
-        single_support_s: Duration of single support, :math:`T_{sup}`.
-        double_support_s: Duration of double support between steps, :math:`T_{dbl}`;
-            shorter than ``single_support_s``.
-        initial_double_support_s: Time to shift the ZMP onto the first support foot.
-        step_height_m: Peak height of the swing foot above the floor.
-        com_height_m: Height of the CoM plane, or ``None`` for the model's home height.
-        first_swing: The foot that swings first.
-        max_steps: Steps after which the walk stops (a stop step, then standing), or
-            ``None`` for no limit.
-    """
-
-    single_support_s: float = 0.7
-    double_support_s: float = 0.1
-    initial_double_support_s: float = 1.0
-    step_height_m: float = 0.05
-    com_height_m: float | None = None
-    first_swing: Side = "left"
-    max_steps: int | None = None
-
-    def __post_init__(self) -> None:
-        _check_range("single_support_s", self.single_support_s, 0.0, 2.0, low_open=True, unit="s")
-        _check_range("double_support_s", self.double_support_s, 0.0, 1.0, low_open=True, unit="s")
-        _require(
-            self.double_support_s < self.single_support_s,
-            "double_support_s",
-            f"got {self.double_support_s:g} s; must be shorter than single_support_s "
-            f"= {self.single_support_s:g} s",
-        )
-        _check_range(
-            "initial_double_support_s",
-            self.initial_double_support_s,
-            0.0,
-            5.0,
-            low_open=True,
-            unit="s",
-        )
-        _check_range("step_height_m", self.step_height_m, 0.01, 0.15, unit="m")
-        if self.com_height_m is not None:
-            # Outside this band the legs are either stretched straight or folded flat.
-            _check_range("com_height_m", self.com_height_m, 0.60, 0.78, unit="m")
-        _require(
-            self.first_swing in ("left", "right"),
-            "first_swing",
-            f"got {self.first_swing!r}; allowed 'left' or 'right'",
-        )
-        if self.max_steps is not None:
-            _require(self.max_steps >= 0, "max_steps", f"got {self.max_steps}; allowed >= 0")
-
-    @property
-    def step_s(self) -> float:
-        """Duration of one step, :math:`T_{sup} + T_{dbl}`."""
-        return self.single_support_s + self.double_support_s
-
-
 @dataclass(frozen=True)
 class CommandEvent:
     """The joystick changes to ``params`` at time ``t_s`` (one ``[[command]]`` entry).
@@ -160,73 +66,14 @@ class CommandEvent:
     params: WalkParameters
 
     def __post_init__(self) -> None:
-        _check_range("t_s", self.t_s, 0.0, unit="s")
+        check_range("t_s", self.t_s, 0.0, unit="s")
         try:
             StepLimits().check(self.params)
         except WalkParameterError as err:
             message = str(err)
             field = message.split(" ", 1)[0]
             key = {"sx": "sx_m", "sy": "sy_m", "stheta": "stheta_deg"}.get(field, "params")
-            raise _FieldError(key, message) from err
-
-
-@dataclass(frozen=True)
-class Push:
-    """A constant external force on one body for a while (one ``[[push]]`` entry).
-
-    Attributes:
-        body: The MJCF body pushed (at its origin).
-        force_n: The force in the world frame, (x, y, z).
-        t_s: When the push starts.
-        duration_s: How long it lasts.
-    """
-
-    body: str
-    force_n: tuple[float, float, float]
-    t_s: float
-    duration_s: float
-
-    def __post_init__(self) -> None:
-        _require(bool(self.body), "body", "must be a non-empty body name")
-        _require(
-            len(self.force_n) == 3 and all(math.isfinite(f) for f in self.force_n),
-            "force_n",
-            f"got {self.force_n}; must be 3 finite numbers [fx, fy, fz] in N",
-        )
-        _check_range("force_n", self.force_norm_n, high=2000.0, unit="N (norm)")
-        _check_range("t_s", self.t_s, 0.0, unit="s")
-        _check_range("duration_s", self.duration_s, 0.0, 2.0, low_open=True, unit="s")
-
-    @property
-    def force_norm_n(self) -> float:
-        """Magnitude of the force."""
-        return math.sqrt(sum(f * f for f in self.force_n))
-
-    @property
-    def impulse_ns(self) -> float:
-        """Magnitude of the impulse, :math:`\\|F\\| \\Delta t`, in N s."""
-        return self.force_norm_n * self.duration_s
-
-
-@dataclass(frozen=True)
-class StabilizerSettings:
-    """Which parts of the DCM stabilizer run (the ``[stabilizer]`` table).
-
-    Attributes:
-        enabled: Whether the stabilizer runs at all; off, the robot plays the plan open loop.
-        dcm_gain: The DCM feedback gain :math:`k_\\xi`, dimensionless. The DCM error
-            decays only for :math:`k_\\xi > 1`.
-        ankle_damping: Whether ankle torques track the desired ZMP (damping control).
-        step_adjustment: Whether footsteps move when the DCM error grows large.
-    """
-
-    enabled: bool = True
-    dcm_gain: float = 2.0
-    ankle_damping: bool = True
-    step_adjustment: bool = True
-
-    def __post_init__(self) -> None:
-        _check_range("dcm_gain", self.dcm_gain, 1.0, 10.0, low_open=True)
+            raise FieldError(key, message) from err
 
 
 @dataclass(frozen=True)
@@ -247,15 +94,15 @@ class Expectation:
 
     def __post_init__(self) -> None:
         if self.metric == NO_FALL:
-            _require(
+            require(
                 self.bound == "equal" and isinstance(self.limit, bool),
                 NO_FALL,
                 "must be a boolean with bound 'equal'",
             )
             return
-        _require(self.metric in METRICS, self.metric, f"unknown metric; allowed {METRICS}")
-        _require(self.bound in ("max", "min"), self.key, "bound must be 'max' or 'min'")
-        _require(
+        require(self.metric in METRICS, self.metric, f"unknown metric; allowed {METRICS}")
+        require(self.bound in ("max", "min"), self.key, "bound must be 'max' or 'min'")
+        require(
             not isinstance(self.limit, bool) and math.isfinite(self.limit),
             self.key,
             f"got {self.limit!r}; must be a finite number",
@@ -310,33 +157,33 @@ class Scenario:
     description: str
     duration_s: float
     seed: int = 0
-    walk: WalkSettings = WalkSettings()
+    walk: WalkConfig = WalkConfig()
     commands: tuple[CommandEvent, ...] = ()
     pushes: tuple[Push, ...] = ()
-    stabilizer: StabilizerSettings = StabilizerSettings()
+    stabilizer: StabilizerGains = StabilizerGains()
     expect: tuple[Expectation, ...] = ()
     text: str = ""
     path: str = "<string>"
 
     def __post_init__(self) -> None:
-        _require(bool(self.name.strip()), "name", "must be a non-empty string")
-        _require(bool(self.description.strip()), "description", "must be a non-empty string")
-        _check_range("duration_s", self.duration_s, 0.0, 3600.0, low_open=True, unit="s")
-        _require(self.seed >= 0, "seed", f"got {self.seed}; allowed an integer >= 0")
+        require(bool(self.name.strip()), "name", "must be a non-empty string")
+        require(bool(self.description.strip()), "description", "must be a non-empty string")
+        check_range("duration_s", self.duration_s, 0.0, 3600.0, low_open=True, unit="s")
+        require(self.seed >= 0, "seed", f"got {self.seed}; allowed an integer >= 0")
         for i, command in enumerate(self.commands):
             key = f"command[{i}].t_s"
             if i > 0:
                 before = self.commands[i - 1].t_s
-                _require(
+                require(
                     command.t_s > before,
                     key,
                     f"got {command.t_s:g} s; command times must strictly increase "
                     f"(command[{i - 1}].t_s = {before:g} s)",
                 )
-            _check_range(key, command.t_s, 0.0, self.duration_s, high_open=True, unit="s")
+            check_range(key, command.t_s, 0.0, self.duration_s, high_open=True, unit="s")
         for i, push in enumerate(self.pushes):
             key = f"push[{i}].t_s"
-            _check_range(key, push.t_s, 0.0, self.duration_s, high_open=True, unit="s")
+            check_range(key, push.t_s, 0.0, self.duration_s, high_open=True, unit="s")
 
     def without_stabilizer(self) -> Scenario:
         """A copy with the stabilizer off (``text`` still holds the original TOML)."""
@@ -370,10 +217,11 @@ _TOP_KEYS = (
     "stabilizer",
     "expect",
 )
-_WALK_KEYS = tuple(f.name for f in dataclasses.fields(WalkSettings))
+_WALK_HIDDEN = ("gravity_m_s2",)  # always the model's
+_WALK_KEYS = tuple(f.name for f in dataclasses.fields(WalkConfig) if f.name not in _WALK_HIDDEN)
 _COMMAND_KEYS = ("t_s", "sx_m", "sy_m", "stheta_deg", "stop")
 _PUSH_KEYS = ("body", "force_n", "t_s", "duration_s")
-_STABILIZER_KEYS = tuple(f.name for f in dataclasses.fields(StabilizerSettings))
+_STABILIZER_KEYS = tuple(f.name for f in dataclasses.fields(StabilizerGains))
 _EXPECT_KEYS = (NO_FALL, *(f"{m}_{b}" for m in METRICS for b in ("max", "min")))
 
 
@@ -457,31 +305,36 @@ def _build(path: str, prefix: str, cls: type, /, **kwargs: Any) -> Any:
     """Construct a dataclass, turning its validation error into a keyed ScenarioError."""
     try:
         return cls(**kwargs)
-    except _FieldError as err:
+    except FieldError as err:
         key = f"{prefix}.{err.key}" if prefix else err.key
         raise ScenarioError(path, key, err.message) from None
 
 
-def _parse_walk(path: str, data: object) -> WalkSettings:
-    table = _Table(path, "walk", data, _WALK_KEYS)
-    d = WalkSettings()
-    first_swing = table.string("first_swing", d.first_swing)
-    if first_swing not in ("left", "right"):
-        raise table.error("first_swing", f"got {first_swing!r}; allowed 'left' or 'right'")
-    return _build(
-        path,
-        "walk",
-        WalkSettings,
-        single_support_s=table.number("single_support_s", d.single_support_s),
-        double_support_s=table.number("double_support_s", d.double_support_s),
-        initial_double_support_s=table.number(
-            "initial_double_support_s", d.initial_double_support_s
-        ),
-        step_height_m=table.number("step_height_m", d.step_height_m),
-        com_height_m=table.number("com_height_m", None),
-        first_swing=first_swing,
-        max_steps=table.integer("max_steps", None),
-    )
+_READERS = {
+    "float": "number",
+    "float | None": "number",
+    "int | None": "integer",
+    "int": "integer",
+    "bool": "boolean",
+    "str": "string",
+    "Side": "string",
+}
+"""How a dataclass field's annotation is read from TOML."""
+
+
+def _parse_table(path: str, prefix: str, data: object, cls: type, keys: tuple[str, ...]) -> Any:
+    """Build a configuration dataclass from a TOML table, one key per field.
+
+    Keys absent from the table keep the dataclass's own defaults, so a scenario, the
+    gym env and the tests share one set of defaults.
+    """
+    table = _Table(path, prefix, data, keys)
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    kwargs: dict[str, Any] = {}
+    for key in table.data:
+        reader = getattr(table, _READERS[str(fields[key].type)])
+        kwargs[key] = reader(key, None)
+    return _build(path, prefix, cls, **kwargs)
 
 
 def _parse_command(path: str, index: int, data: object) -> CommandEvent:
@@ -520,20 +373,6 @@ def _parse_push(path: str, index: int, data: object, body_names: Collection[str]
         force_n=tuple(float(f) for f in force),
         t_s=table.number("t_s"),
         duration_s=table.number("duration_s"),
-    )
-
-
-def _parse_stabilizer(path: str, data: object) -> StabilizerSettings:
-    table = _Table(path, "stabilizer", data, _STABILIZER_KEYS)
-    d = StabilizerSettings()
-    return _build(
-        path,
-        "stabilizer",
-        StabilizerSettings,
-        enabled=table.boolean("enabled", d.enabled),
-        dcm_gain=table.number("dcm_gain", d.dcm_gain),
-        ankle_damping=table.boolean("ankle_damping", d.ankle_damping),
-        step_adjustment=table.boolean("step_adjustment", d.step_adjustment),
     )
 
 
@@ -576,7 +415,7 @@ def parse_scenario(
     except tomllib.TOMLDecodeError as err:
         raise ScenarioError(path, None, f"invalid TOML: {err}") from None
     top = _Table(path, "", data, _TOP_KEYS)
-    walk = _parse_walk(path, data.get("walk", {}))
+    walk = _parse_table(path, "walk", data.get("walk", {}), WalkConfig, _WALK_KEYS)
     commands = tuple(
         _parse_command(path, i, entry) for i, entry in enumerate(top.array_of_tables("command"))
     )
@@ -595,7 +434,9 @@ def parse_scenario(
         walk=walk,
         commands=commands,
         pushes=pushes,
-        stabilizer=_parse_stabilizer(path, data.get("stabilizer", {})),
+        stabilizer=_parse_table(
+            path, "stabilizer", data.get("stabilizer", {}), StabilizerGains, _STABILIZER_KEYS
+        ),
         expect=_parse_expect(path, data.get("expect", {})),
         text=text,
         path=path,

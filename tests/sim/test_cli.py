@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING
 import pytest
 
 import walker
-from walker.logs.mcap_log import read_log
+from walker.logs.reader import read_log
 
 if TYPE_CHECKING:
     from walker.model import RobotModel
@@ -240,9 +240,9 @@ def test_video(tmp_path: Path, robot: RobotModel) -> None:
 def test_error_in_the_loop_is_logged_and_raised(
     tmp_path: Path, robot: RobotModel, monkeypatch: pytest.MonkeyPatch
 ) -> None:
+    from walker.control.simulation import WalkingSimulation
     from walker.frontends.run import run_scenario
     from walker.scenario import load_scenario
-    from walker.control.simulation import WalkingSimulation
 
     calls = {"n": 0}
     step = WalkingSimulation.step

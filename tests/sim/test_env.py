@@ -11,6 +11,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import walker.frontends.env_registration as registration
+from walker.errors import ActionError, ConfigError, LogError
 from walker.frontends.env import (
     OBSERVATION_LAYOUT,
     HRP2LWalkEnv,
@@ -18,8 +19,7 @@ from walker.frontends.env import (
     command_from_action,
     command_from_velocity,
 )
-from walker.errors import ActionError, ConfigError, LogError
-from walker.logs.mcap_log import read_log
+from walker.logs.reader import read_log
 from walker.planning.footsteps import StepLimits
 
 pytestmark = pytest.mark.sim

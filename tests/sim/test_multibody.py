@@ -8,8 +8,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from walker.model import RobotModel
 from walker.control.multibody import HorizonMotion, MultibodyZmp
+from walker.model import RobotModel
 from walker.planning.config import WalkConfig
 from walker.planning.footsteps import StepLimits, WalkParameters, stance_footsteps
 from walker.planning.online import OnlinePlanner

@@ -28,10 +28,10 @@ import pytest
 from mcap.writer import Writer
 
 from walker.cli import main
-from walker.errors import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_INTERNAL, ActionError, ModelError
-from walker.logs.mcap_log import read_log
-from walker.model import RobotModel, default_model_dir
 from walker.control.simulation import ControlRecord, WalkingSimulation
+from walker.errors import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_INTERNAL, ActionError, ModelError
+from walker.logs.reader import read_log
+from walker.model import RobotModel, default_model_dir
 
 pytestmark = pytest.mark.sim
 

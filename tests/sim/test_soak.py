@@ -25,11 +25,11 @@ from dataclasses import dataclass, field
 import numpy as np
 import pytest
 
+from walker.control.simulation import WalkingSimulation
+from walker.frontends.run import stabilizer_gains, walk_config
 from walker.model import RobotModel
 from walker.planning.footsteps import StepLimits, WalkParameters
-from walker.frontends.run import stabilizer_gains, walk_config
 from walker.scenario import parse_scenario
-from walker.control.simulation import WalkingSimulation
 
 pytestmark = [pytest.mark.sim, pytest.mark.soak]
 

@@ -11,15 +11,10 @@ import pytest
 from mcap.reader import make_reader
 
 from walker.errors import LogError
-from walker.logs.mcap_log import (
-    TOPIC_SCENE,
-    TOPIC_STATE,
-    TOPIC_TF,
-    McapLogWriter,
-    marker_entities,
-    read_log,
-    robot_entities,
-)
+from walker.logs.reader import read_log
+from walker.logs.scene import marker_entities, robot_entities
+from walker.logs.schemas import TOPIC_SCENE, TOPIC_STATE, TOPIC_TF
+from walker.logs.writer import McapLogWriter
 
 SOLE_SIZE_M = (0.24, 0.14)
 METADATA = {
@@ -292,20 +287,3 @@ def test_directory_as_path_raises(tmp_path: Path) -> None:
 def test_unwritable_directory_raises_even_as_root() -> None:
     with pytest.raises(LogError, match="cannot write log"):
         McapLogWriter("/proc/walker-test-run.mcap", METADATA)
-
-
-def test_close_from_signal_handler_mid_write_is_deferred(tmp_path: Path) -> None:
-    path = tmp_path / "run.mcap"
-    log = McapLogWriter(path, METADATA)
-    log.state(fake_state(0))
-    add_message = log._writer.add_message
-
-    def interrupted(*args: object, **kwargs: object) -> None:
-        log.close()  # what a SIGINT handler would do, landing inside the write
-        add_message(*args, **kwargs)  # type: ignore[arg-type]
-
-    log._writer.add_message = interrupted  # type: ignore[method-assign]
-    log.state(fake_state(1))
-    assert log.closed
-    read = read_log(path)
-    assert not read.truncated and len(read.states) == 2

@@ -34,7 +34,20 @@ from walker.planning.schedule import (
     sample_schedule,
 )
 
-CONFIG = WalkConfig()
+
+def _polygon(feet: dict, contact: dict, sole_size_m: tuple) -> np.ndarray:
+    """The support polygon of the feet marked in contact (log-record layout)."""
+    return support_polygon(
+        [
+            (feet[s]["pos"][0], feet[s]["pos"][1], feet[s]["yaw"])
+            for s in ("left", "right")
+            if contact.get(s, False)
+        ],
+        sole_size_m,
+    )
+
+
+CONFIG = WalkConfig(com_height_m=0.74)
 SOLE_SIZE_M = (0.24, 0.14)  # models/hrp2l/README.md (unit tests do not load the model)
 ROUND_OFF_M = 1e-9
 POSITION_JUMP_M = 1e-6
@@ -165,7 +178,7 @@ def worst_polygon_margin(switches: list[Switch], until_s: float) -> tuple[float,
                 "left": {"pos": s.left_foot[i, :3], "yaw": s.left_foot[i, 3]},
                 "right": {"pos": s.right_foot[i, :3], "yaw": s.right_foot[i, 3]},
             }
-            polygon = support_polygon(feet, contact, SOLE_SIZE_M)
+            polygon = _polygon(feet, contact, SOLE_SIZE_M)
             d = signed_distance_inside(p.zmp_planned[i], polygon)
             if d < worst:
                 worst, when = d, float(p.t[i])

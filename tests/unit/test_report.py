@@ -9,9 +9,10 @@ from pathlib import Path
 import pytest
 
 from walker.errors import LogError
-from walker.logs.mcap_log import McapLogWriter, read_log
-from walker.metrics import compute_metrics
 from walker.frontends.report import plot_report, report_metrics
+from walker.logs.reader import read_log
+from walker.logs.writer import McapLogWriter
+from walker.metrics import StateSeries, compute_metrics
 
 SOLE_SIZE_M = (0.24, 0.14)
 METADATA = {"scenario": "", "version": "0", "model_sha256": "0", "sole_size_m": "[0.24, 0.14]"}
@@ -63,7 +64,9 @@ def log_path(tmp_path: Path) -> Path:
 def test_report_metrics_agree_with_compute_metrics(log_path: Path) -> None:
     log = read_log(log_path)
     result = report_metrics(log)
-    expected = compute_metrics([fake_state(i) for i in range(300)], SOLE_SIZE_M).as_dict()
+    expected = compute_metrics(
+        StateSeries.from_log([fake_state(i) for i in range(300)]), SOLE_SIZE_M
+    ).as_dict()
     assert {k: result[k] for k in expected} == expected
     assert result["fell"] is True
     assert result["end_reason"] == "fall"

@@ -8,13 +8,13 @@ from pathlib import Path
 import pytest
 
 from walker.errors import ConfigError, ScenarioError
+from walker.planning.config import WalkConfig
 from walker.planning.footsteps import WalkParameters
 from walker.scenario import (
     CommandEvent,
     Expectation,
     Push,
     Scenario,
-    WalkSettings,
     command_at,
     load_scenario,
     parse_scenario,
@@ -107,7 +107,7 @@ def test_valid_scenario_values() -> None:
 def test_minimal_scenario_defaults() -> None:
     scenario = parse_scenario('name = "a"\ndescription = "b"\nduration_s = 1\n')
     assert scenario.duration_s == 1.0 and isinstance(scenario.duration_s, float)
-    assert scenario.walk == WalkSettings()
+    assert scenario.walk == WalkConfig()
     assert scenario.commands == () and scenario.pushes == () and scenario.expect == ()
     assert command_at(scenario, 0.5) is None
 
@@ -134,7 +134,7 @@ def test_without_stabilizer_and_overrides() -> None:
 
 def test_dataclasses_validate_on_construction() -> None:
     with pytest.raises(ConfigError, match="double_support_s"):
-        WalkSettings(single_support_s=0.5, double_support_s=0.5)
+        WalkConfig(single_support_s=0.5, double_support_s=0.5)
     with pytest.raises(ConfigError, match="force_n"):
         Push("pelvis", (0.0, 3000.0, 0.0), 1.0, 0.1)
     with pytest.raises(ConfigError, match="unknown metric"):

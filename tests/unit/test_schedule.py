@@ -27,7 +27,7 @@ from walker.planning.schedule import (
     sample_schedule,
 )
 
-CONFIG = WalkConfig()
+CONFIG = WalkConfig(com_height_m=0.74)
 TIME_TOLERANCE_S = 1e-9
 POSITION_TOLERANCE_M = 1e-12
 N_STEPS = 3

@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
+from walker.control.stabilizer import Stabilizer, StabilizerGains
 from walker.errors import ConfigError
-from walker.metrics import signed_distance_inside
-from walker.control.stabilizer import Stabilizer, StabilizerGains, project_into_polygon
+from walker.planning.geometry import project_into_polygon, signed_distance_inside
 
 OMEGA = math.sqrt(9.81 / 0.8)
 POSITION_TOLERANCE_M = 1e-12

@@ -34,11 +34,13 @@ Pure numpy: the simulation passes measurements in and applies the outputs.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
 
-from walker.errors import ConfigError
+from walker.planning.geometry import project_into_polygon
+from walker.planning.validation import check_range
 
 
 @dataclass(frozen=True)
@@ -78,50 +80,33 @@ class StabilizerGains:
     max_height_offset_m: float = 0.01
 
     def __post_init__(self) -> None:
-        if not self.dcm_gain > 1.0:
-            raise ConfigError(f"StabilizerGains.dcm_gain must be > 1, got {self.dcm_gain}")
-        for name in ("damping_nms", "return_time_s", "max_ankle_offset_rad", "ankle_reach_m"):
-            if not getattr(self, name) > 0:
-                raise ConfigError(f"StabilizerGains.{name} must be positive")
+        # The DCM error decays only for k_xi > 1; beyond 10 the command saturates.
+        check_range("dcm_gain", self.dcm_gain, 1.0, 10.0, low_open=True)
+        for name in (
+            "damping_nms", "return_time_s", "max_ankle_offset_rad", "ankle_reach_m",
+            "force_damping_ns_m", "force_return_time_s",
+        ):  # fmt: skip
+            check_range(name, getattr(self, name), 0.0, low_open=True)
+        for name in ("polygon_margin_m", "max_step_offset_m", "max_height_offset_m"):
+            check_range(name, getattr(self, name), 0.0)
 
 
-def project_into_polygon(point: np.ndarray, polygon: np.ndarray, margin_m: float) -> np.ndarray:
-    """The point itself if it lies ``margin_m`` inside a convex CCW polygon, else the
-    nearest point of the polygon shrunk by ``margin_m`` (approximately: the nearest
-    point on the polygon moved ``margin_m`` towards the centroid)."""
-    if len(polygon) < 3:
-        return np.asarray(point, dtype=float)
-    # Plain Python floats: the loop projects once per control period onto a polygon of
-    # at most eight vertices, where numpy's per-call overhead dominates.
-    px, py = float(point[0]), float(point[1])
-    verts = polygon.tolist()
-    cx = sum(v[0] for v in verts) / len(verts)
-    cy = sum(v[1] for v in verts) / len(verts)
-    # Shrink by moving every vertex towards the centroid by the margin.
-    poly = []
-    for vx, vy in verts:
-        dx, dy = cx - vx, cy - vy
-        n = math.hypot(dx, dy)
-        f = min(margin_m / n, 0.9) if n > 0 else 0.0
-        poly.append((vx + f * dx, vy + f * dy))
-    edges = [
-        (poly[(i + 1) % len(poly)][0] - vx, poly[(i + 1) % len(poly)][1] - vy)
-        for i, (vx, vy) in enumerate(poly)
-    ]
-    if all(
-        ex * (py - vy) - ey * (px - vx) >= 0.0
-        for (vx, vy), (ex, ey) in zip(poly, edges, strict=True)
-    ):
-        return np.array([px, py])
-    best, best_d = (px, py), math.inf
-    for (vx, vy), (ex, ey) in zip(poly, edges, strict=True):
-        t = ((px - vx) * ex + (py - vy) * ey) / max(ex * ex + ey * ey, 1e-12)
-        t = min(max(t, 0.0), 1.0)
-        qx, qy = vx + t * ex, vy + t * ey
-        dist = math.hypot(px - qx, py - qy)
-        if dist < best_d:
-            best, best_d = (qx, qy), dist
-    return np.array(best)
+@dataclass(frozen=True)
+class FootInput:
+    """What the stabilizer needs of one foot.
+
+    Attributes:
+        in_contact: The foot measures a normal force above the contact threshold.
+        normal_force_n: Its measured normal force f_z, N.
+        cop_world_xy: Its measured CoP, shape (2,), m; NaN without contact.
+        sole_yaw_rad: The planned heading of its sole, in which the CoP error is
+            resolved into ankle pitch and roll.
+    """
+
+    in_contact: bool
+    normal_force_n: float
+    cop_world_xy: np.ndarray
+    sole_yaw_rad: float
 
 
 @dataclass(frozen=True)
@@ -173,7 +158,7 @@ class Stabilizer:
         zmp_planned: np.ndarray,
         dcm_error: np.ndarray,
         polygon: np.ndarray,
-        feet: dict[str, tuple[bool, float, np.ndarray, float]],
+        feet: Mapping[str, FootInput],
         zmp_measured: np.ndarray | None,
         desired_force_n: dict[str, float] | None = None,
     ) -> StabilizerOutput:
@@ -184,7 +169,7 @@ class Stabilizer:
             zmp_planned: The plan's ZMP now, shape (2,).
             dcm_error: From :meth:`dcm_error`.
             polygon: Planned support polygon (CCW), shape (K, 2).
-            feet: Per side: (in contact, normal force N, measured CoP (2,), sole yaw rad).
+            feet: Per side, the foot's measurement and planned sole yaw.
             zmp_measured: Measured total ZMP, or ``None`` in the air.
             desired_force_n: Planned normal force per foot (for the force difference
                 control); ``None`` disables it this period.
@@ -196,7 +181,13 @@ class Stabilizer:
         p_cmd = zmp_planned + g.dcm_gain * dcm_error
         p_cmd = project_into_polygon(p_cmd, polygon, g.polygon_margin_m)
         shift = None if zmp_measured is None else p_cmd - zmp_measured
-        for side, (contact, fz, cop, yaw) in feet.items():
+        for side, foot in feet.items():
+            contact, fz, cop, yaw = (
+                foot.in_contact,
+                foot.normal_force_n,
+                foot.cop_world_xy,
+                foot.sole_yaw_rad,
+            )
             off = self.offsets[side]
             rate = -off / g.return_time_s
             if g.ankle_damping and contact and shift is not None and np.all(np.isfinite(cop)):
@@ -211,7 +202,7 @@ class Stabilizer:
         dz = self.height_difference_m
         dz_rate = -dz / g.force_return_time_s
         if g.force_difference and desired_force_n is not None:
-            measured = feet["left"][1] - feet["right"][1]
+            measured = feet["left"].normal_force_n - feet["right"].normal_force_n
             desired = desired_force_n["left"] - desired_force_n["right"]
             dz_rate += (measured - desired) / g.force_damping_ns_m
         dz = float(np.clip(dz + dz_rate * dt_s, -g.max_height_offset_m, g.max_height_offset_m))

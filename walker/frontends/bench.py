@@ -47,24 +47,28 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from walker.errors import EXIT_OK, WalkerError
-from walker.model import RobotModel
+from walker.control.episode import run_episode
 from walker.control.multibody import MultibodyZmp
+from walker.control.records import ControlPeriod, EpisodeEnd
+from walker.control.simulation import SETTLE_S, LoopSettings
+from walker.errors import EXIT_OK, WalkerError
+from walker.frontends.plan import home_stance, offline_regenerations
+from walker.frontends.run import episode_for, run_scenario, simulation_for
+from walker.model import RobotModel
 from walker.planning import cart_table
 from walker.planning.config import WalkConfig
 from walker.planning.footsteps import StepLimits
 from walker.planning.online import OnlinePlanner
 from walker.planning.pattern import Pattern, solve_pattern
-from walker.frontends.run import home_stance, run_scenario, stabilizer_gains, walk_config
 from walker.scenario import Scenario, command_at, load_scenario
-from walker.control.simulation import SETTLE_S, LoopSettings, WalkingSimulation
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO_DIR = ROOT / "scenarios"
 FORWARD = SCENARIO_DIR / "forward.toml"
 STROLL = SCENARIO_DIR / "stroll.toml"
 SEED_REGENERATION_MS = 140.0
-"""The seed's three-step regeneration with multi-body correction (1999 hardware), ms."""
+"""Nishiwaki et al.'s three-step regeneration with multi-body correction (H7, dual
+Pentium II 750 MHz), as the book reports it, ms."""
 SCALING_SIZES = (1_000, 3_000, 10_000, 30_000, 100_000)
 """Horizon lengths N of the cart-table scaling fit, samples."""
 HORIZON_STEPS = 3
@@ -203,11 +207,11 @@ def bench_regeneration(
         WalkerError: The walk never plans three steps.
     """
     loop = loop or LoopSettings()
-    config = walk_config(scenario, robot)
+    config = scenario.walk.for_model(robot.home_com_height_m, -float(robot.model.opt.gravity[2]))
     multibody = MultibodyZmp(
         robot, iterations=loop.correction_iterations, stride=loop.correction_stride
     )
-    multibody.set_com_height(config.com_height_m)
+    multibody.set_com_height(config.z_c_m)
     left, right, com_xy = home_stance(robot)
     limits = StepLimits(stance_width_m=float(np.linalg.norm(left.xy - right.xy)))
     totals: list[float] = []
@@ -217,14 +221,12 @@ def bench_regeneration(
     first_walking: Pattern | None = None
     for walk in range(walks + 1):
         planner = OnlinePlanner(
-            config, limits, left, right, com_xy, scenario.walk.first_swing,
-            scenario.walk.max_steps, corrector=multibody.correct_fast,
+            config, limits, left, right, com_xy, config.first_swing, config.max_steps,
+            corrector=multibody.correct_fast,
         )  # fmt: skip
-        t = 0.0
-        while t < scenario.duration_s:
-            before = dict(multibody.timing_ms)
-            regeneration = planner.regenerate(t, command_at(scenario, t))
-            after = multibody.timing_ms
+        before = dict(multibody.timing_ms)
+        for regeneration in offline_regenerations(scenario, planner):
+            after = dict(multibody.timing_ms)
             pattern = regeneration.pattern
             if walk > 0 and len(pattern.schedule.steps) == HORIZON_STEPS:
                 solve = pattern.solve_ms + after["solve"] - before["solve"]
@@ -237,10 +239,7 @@ def bench_regeneration(
                 parts["other"].append(regeneration.total_ms - solve - ik - inverse)
                 if first_walking is None and regeneration.landed is not None:
                     first_walking = pattern
-            touchdown = planner.next_touchdown_s
-            if touchdown is None:
-                break
-            t = round(touchdown / config.dt_s) * config.dt_s
+            before = after
     if not totals or first_walking is None:
         raise WalkerError(f"{scenario.path}: the walk never plans {HORIZON_STEPS} steps")
     return RegenerationBench(
@@ -294,7 +293,7 @@ def bench_cart_table_scaling(
         for _ in range(repeats):
             cart_table.factorize.cache_clear()
             start = time.perf_counter()
-            cart_table.solve_com(zmp, config.com_height_m, config.dt_s)
+            cart_table.solve_com(zmp, config.z_c_m, config.dt_s)
             times.append(time.perf_counter() - start)
         medians[n] = 1e6 * _median(times)
     cart_table.factorize.cache_clear()
@@ -330,25 +329,35 @@ def _record_ctrl(robot: RobotModel, scenario: Scenario) -> tuple[np.ndarray, flo
     Returns:
         ``(ctrl of shape (periods, nu), wall time of the loop in s)``.
     """
-    sim = WalkingSimulation(
-        robot,
-        walk_config(scenario, robot),
-        stabilizer_gains(scenario),
-        first_swing=scenario.walk.first_swing,
-        max_steps=scenario.walk.max_steps,
-    )
-    dt = sim.loop.control_dt_s
-    n_periods = int(math.ceil(scenario.duration_s / dt - 1e-9))
-    ctrl = np.empty((n_periods, robot.model.nu))
+    sim = simulation_for(scenario, robot)
+    episode = episode_for(scenario, sim)
+    recorder = _CtrlRecorder(sim.data)
+    episode.recorders.append(recorder)
     start = time.perf_counter()
-    k = 0
-    for k in range(n_periods):
-        sim.step(command_at(scenario, sim.time_s))
-        ctrl[k] = sim.data.ctrl
-        if sim.fell:
-            break
+    run_episode(episode, lambda t: command_at(scenario, t), scenario.duration_s)
     wall_s = time.perf_counter() - start
-    return ctrl[: k + 1], wall_s
+    return np.array(recorder.rows), wall_s
+
+
+class _CtrlRecorder:
+    """Keeps ``data.ctrl`` after every control period (an episode recorder)."""
+
+    def __init__(self, data: mujoco.MjData) -> None:
+        self.data = data
+        self.rows: list[np.ndarray] = []
+
+    def command(self, t_s: float, command: object) -> None:
+        """Nothing to keep."""
+
+    def push(self, t_s: float, push: object) -> None:
+        """Nothing to keep."""
+
+    def period(self, record: ControlPeriod) -> None:
+        """Keep the servo targets of the period just stepped."""
+        self.rows.append(self.data.ctrl.copy())
+
+    def end(self, end: EpisodeEnd) -> None:
+        """Nothing to keep."""
 
 
 def _replay(robot: RobotModel, ctrl: np.ndarray, substeps: int) -> float:
@@ -379,19 +388,19 @@ def bench_closed_loop(
         repeats: Runs of each kind (medians).
         log_dir: Where the logs go (a temporary directory).
     """
-    loop = LoopSettings()
-    substeps = int(round(loop.control_dt_s / float(robot.model.opt.timestep)))
+    dt_s = scenario.walk.dt_s
+    substeps = int(round(dt_s / float(robot.model.opt.timestep)))
     logged, unlogged, physics = [], [], []
     sim_time_s = math.nan
     fell = False
     for i in range(repeats):
         result = run_scenario(scenario, robot=robot, log_path=log_dir / f"forward_{i}.mcap")
         # The last logged state starts the last period: add that period.
-        sim_time_s = result.sim_time_s + loop.control_dt_s
+        sim_time_s = result.sim_time_s + dt_s
         fell = fell or result.end_reason != "completed"
         logged.append(sim_time_s / result.wall_time_s)
         ctrl, wall_s = _record_ctrl(robot, scenario)
-        replay_sim_s = len(ctrl) * loop.control_dt_s
+        replay_sim_s = len(ctrl) * dt_s
         unlogged.append(replay_sim_s / wall_s)
         physics.append(replay_sim_s / _replay(robot, ctrl, substeps))
     return ClosedLoopBench(_median(logged), _median(unlogged), _median(physics), sim_time_s, fell)
@@ -555,7 +564,7 @@ def run_bench(quick: bool = False) -> dict[str, Any]:
     start = time.perf_counter()
     robot = RobotModel()
     forward = load_scenario(FORWARD, robot.body_names)
-    config = walk_config(forward, robot)
+    config = forward.walk.for_model(robot.home_com_height_m, -float(robot.model.opt.gravity[2]))
     notes = []
 
     _progress("regeneration")

@@ -20,16 +20,16 @@ from gymnasium import spaces, utils
 from gymnasium.envs.mujoco import MujocoEnv
 from gymnasium.envs.mujoco.mujoco_env import DEFAULT_SIZE
 
-import walker
+from walker.control.episode import Episode
+from walker.control.records import EndReason
+from walker.control.simulation import WalkingSimulation
+from walker.control.stabilizer import StabilizerGains
 from walker.errors import ActionError, ConfigError, LogError
-from walker.logs.mcap_log import McapLogWriter
+from walker.logs.episode_log import EpisodeLog
 from walker.model import COM_SENSOR, GYRO_SENSOR, JOINT_NAMES, SIDES, RobotModel
 from walker.planning.config import WalkConfig
 from walker.planning.footsteps import Side, StepLimits, WalkParameters, other_side
-from walker.planning.online import HORIZON_STEPS, Regeneration
-from walker.frontends.run import describe_command, footstep_records
-from walker.control.simulation import ControlRecord, WalkingSimulation
-from walker.control.stabilizer import StabilizerGains
+from walker.planning.online import HORIZON_STEPS
 
 ACTION_MODES = ("command", "joint_residual")
 
@@ -371,11 +371,11 @@ class HRP2LWalkEnv(MujocoEnv, utils.EzPickle):
         self.robot = RobotModel(xml_file)
         self.sim = WalkingSimulation(
             self.robot,
-            WalkConfig(com_height_m=self.robot.home_com_height_m),
+            WalkConfig(),
             StabilizerGains(enabled=bool(stabilizer)),
         )
         self._stabilizer = bool(stabilizer)
-        control_dt_s = self.sim.loop.control_dt_s
+        control_dt_s = self.sim.control_dt_s
         periods = decision_period_s / control_dt_s
         if periods < 1 - 1e-9 or abs(periods - round(periods)) > 1e-6:
             raise ConfigError(
@@ -417,8 +417,8 @@ class HRP2LWalkEnv(MujocoEnv, utils.EzPickle):
         self._command = WalkParameters(sx_m=0.0, sy_m=self.sim.limits.stance_width_m)
         self._reset_options: dict[str, Any] = {}
         self._episode = -1
-        self._log: McapLogWriter | None = None
-        self._logged_command: WalkParameters | None = None
+        self._log: EpisodeLog | None = None
+        self.episode = Episode(self.sim)
 
     # ------------------------------------------------------------------ MujocoEnv hooks
     def _initialize_simulation(self) -> tuple[mujoco.MjModel, mujoco.MjData]:
@@ -485,7 +485,7 @@ class HRP2LWalkEnv(MujocoEnv, utils.EzPickle):
         return super().reset(seed=seed, options=options)
 
     def reset_model(self) -> np.ndarray:
-        self._end_episode("reset")
+        self._end_episode()
         sim, robot = self.sim, self.robot
         sim.reset()
         sim.joint_residual[:] = 0.0
@@ -536,24 +536,18 @@ class HRP2LWalkEnv(MujocoEnv, utils.EzPickle):
         com0 = robot.sensor_data(self.data, COM_SENSOR)
         yaw0 = _yaw(self.data.xmat[robot.pelvis_body].reshape(3, 3))
         zmp_errors: list[float] = []
+        episode = self.episode
         for _ in range(self._control_periods):
             self._command = command if command is not None else self._velocity_command()
-            if self._log is not None and self._command != self._logged_command:
-                self._log.event(sim.time_s, "command", describe_command(self._command))
-                self._logged_command = self._command
-            rec = sim.step(self._command)
-            measured = rec.state["zmp_measured"]
-            if measured is not None:
-                zmp_errors.append(
-                    float(np.hypot(*(np.subtract(measured, rec.state["zmp_planned"]))))
-                )
-            if self._log is not None:
-                self._log_record(rec)
-            if sim.fell:
+            rec = episode.step(self._command)
+            if rec is not None and rec.zmp_measured_xy is not None:
+                error = rec.zmp_measured_xy - rec.zmp_planned_xy
+                zmp_errors.append(float(np.hypot(error[0], error[1])))
+            if episode.end is not None:
                 break
-        warnings = sim.warnings()
-        terminated = bool(sim.fell or warnings)
-        fall_reason = sim.fall_reason or (f"MuJoCo warnings: {warnings}" if warnings else "")
+        end = episode.end
+        terminated = end is not None and end.reason in (EndReason.FALL, EndReason.DIVERGENCE)
+        fall_reason = end.detail if end is not None else ""
 
         elapsed = max(sim.time_s - t0, 1e-9)
         com1 = robot.sensor_data(self.data, COM_SENSOR)
@@ -594,18 +588,14 @@ class HRP2LWalkEnv(MujocoEnv, utils.EzPickle):
             "target_velocity": self._target.copy(),
         }
         if terminated:
-            # The runner's event kinds: "walker report" counts only "fall" as fell.
-            kind = "fall" if sim.fell and not fall_reason.startswith("divergence") else "divergence"
-            if self._log is not None:
-                self._log.event(sim.time_s, kind, fall_reason)
-            self._end_episode(kind)
+            self._close_log()
         if self.render_mode == "human":
             self.render()
         return observation, float(reward), terminated, False, info
 
     def close(self) -> None:
         """Close the episode's log and the renderer."""
-        self._end_episode("closed")
+        self._end_episode()
         super().close()
 
     # ------------------------------------------------------------------ commands
@@ -740,43 +730,29 @@ class HRP2LWalkEnv(MujocoEnv, utils.EzPickle):
         )
 
     def _open_log(self) -> None:
+        """A new episode: its log (when logging) hears every period from the episode."""
+        self.episode = Episode(self.sim)
         if self._log_dir is None:
             return
-        metadata = {
-            "scenario": self._scenario_text(),
-            "version": walker.__version__,
-            "model_sha256": self.robot.sha256,
-            "sole_size_m": json.dumps(list(self.robot.sole_size_m)),
-        }
-        self._log = McapLogWriter(self._log_dir / f"episode_{self._episode:04d}.mcap", metadata)
-        self._log.event(self.sim.time_s, "start", f"target_velocity = {self._target.tolist()}")
-        pattern = self.sim.planner.pattern
-        self._log.footsteps(
-            self.sim.time_s, footstep_records(pattern.schedule.steps), pattern.solve_ms
+        self._log = EpisodeLog(
+            self._log_dir / f"episode_{self._episode:04d}.mcap",
+            self.robot,
+            self.sim.data,
+            self._scenario_text(),
         )
-        self._logged_command = None
+        self.episode.recorders.append(self._log)
+        target = f"target_velocity = {self._target.tolist()}"
+        self._log.start(self.sim.time_s, target, self.sim.planner.pattern)
 
-    def _log_record(self, rec: ControlRecord) -> None:
-        log = self._log
-        assert log is not None
-        t = float(rec.state["t"])
-        if rec.regeneration is not None:
-            self._log_footsteps(rec.regeneration)
-        log.state(rec.state)
-        log.joints(t, JOINT_NAMES, rec.q, rec.q_ref, rec.tau)
+    def _end_episode(self) -> None:
+        """End the running episode (reset or close) and close its log."""
+        episode = getattr(self, "episode", None)  # None when __init__ failed early
+        if episode is not None and episode.end is None:
+            episode.finish(EndReason.CLOSED)
+        self._close_log()
 
-    def _log_footsteps(self, regeneration: Regeneration) -> None:
-        assert self._log is not None
-        steps = footstep_records(regeneration.pattern.schedule.steps)
-        self._log.footsteps(regeneration.t_s, steps, regeneration.total_ms)
-        self._log.event(
-            regeneration.t_s, "regenerate", f"{len(steps)} steps in {regeneration.total_ms:.1f} ms"
-        )
-
-    def _end_episode(self, reason: str) -> None:
-        if getattr(self, "_log", None) is None:  # also when __init__ failed early
-            return
-        assert self._log is not None
-        self._log.event(self.sim.time_s, "end", reason)
-        self._log.close()
-        self._log = None
+    def _close_log(self) -> None:
+        if getattr(self, "_log", None) is not None:
+            assert self._log is not None
+            self._log.close()
+            self._log = None

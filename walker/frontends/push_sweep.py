@@ -19,11 +19,13 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from walker.model import RobotModel
-from walker.planning.config import WalkConfig
-from walker.planning.footsteps import WalkParameters
+from walker.control.episode import Episode, Push, run_episode
+from walker.control.records import EndReason
 from walker.control.simulation import WalkingSimulation
 from walker.control.stabilizer import StabilizerGains
+from walker.model import PELVIS_BODY, RobotModel
+from walker.planning.config import WalkConfig
+from walker.planning.footsteps import WalkParameters
 
 PUSH_S = 0.1
 WALK_PUSH_T_S = 3.75  # mid single support of the fourth step (steps start at 1.0 + 0.8 k s)
@@ -60,18 +62,14 @@ class SweepResult:
 def survives(robot: RobotModel, case: str, stabilizer: bool, impulse_ns: float) -> bool:
     """Whether the robot is still up ``RECOVERY_S`` after one push of ``impulse_ns``."""
     axis, sign, walking = CASES[case]
-    walk = WalkConfig(com_height_m=robot.home_com_height_m)
-    sim = WalkingSimulation(robot, walk, StabilizerGains(enabled=stabilizer), max_steps=12)
+    sim = WalkingSimulation(robot, WalkConfig(max_steps=12), StabilizerGains(enabled=stabilizer))
     command = WalkParameters(0.15, sim.limits.stance_width_m, 0.0) if walking else None
     t_push = WALK_PUSH_T_S if walking else STAND_PUSH_T_S
-    force = sign * impulse_ns / PUSH_S
-    while sim.time_s < t_push + RECOVERY_S and not sim.fell:
-        t = sim.time_s
-        sim.data.xfrc_applied[robot.pelvis_body, axis] = (
-            force if t_push <= t < t_push + PUSH_S else 0.0
-        )
-        sim.step(command)
-    return not sim.fell
+    force = [0.0, 0.0, 0.0]
+    force[axis] = sign * impulse_ns / PUSH_S
+    push = Push(PELVIS_BODY, (force[0], force[1], force[2]), t_push, PUSH_S)
+    end = run_episode(Episode(sim, [push]), lambda t: command, t_push + RECOVERY_S)
+    return end.reason is EndReason.COMPLETED
 
 
 def sweep(
@@ -91,7 +89,9 @@ def sweep(
 
 def main(argv: list[str] | None = None) -> int:
     """Run the sweep and print a table (or JSON lines with ``--json``)."""
-    parser = argparse.ArgumentParser(prog="python -m walker.frontends.push_sweep", description=__doc__)
+    parser = argparse.ArgumentParser(
+        prog="python -m walker.frontends.push_sweep", description=__doc__
+    )
     parser.add_argument("--case", choices=sorted(CASES), action="append", help="default: all")
     parser.add_argument("--step", type=float, default=2.0, help="grid step, N s (default 2)")
     parser.add_argument("--json", action="store_true", help="one JSON object per line")

@@ -9,8 +9,9 @@ from typing import Any
 
 import numpy as np
 
-from walker.logs.mcap_log import WalkerLog
-from walker.metrics import compute_metrics, sole_corners, state_array, support_polygon
+from walker.logs.reader import WalkerLog
+from walker.metrics import StateSeries, compute_metrics, state_array
+from walker.planning.geometry import sole_corners, support_polygon
 
 _POLYGON_PERIOD_S = 0.5
 _DPI = 120
@@ -30,7 +31,9 @@ def report_metrics(log: WalkerLog) -> dict[str, Any]:
     Raises:
         LogError: The metadata lacks a valid ``sole_size_m``.
     """
-    result: dict[str, Any] = compute_metrics(log.states, log.sole_size_m).as_dict()
+    result: dict[str, Any] = compute_metrics(
+        StateSeries.from_log(log.states), log.sole_size_m
+    ).as_dict()
     ends = [e for e in log.events if e.get("kind") == "end"]
     result["fell"] = any(e.get("kind") == "fall" for e in log.events)
     result["end_reason"] = str(ends[-1].get("detail", "")) if ends else None
@@ -137,7 +140,14 @@ def plot_report(log: WalkerLog, png_path: str | os.PathLike[str]) -> Path:
             feet, contact = states[i].get("feet"), states[i].get("contact")
             if not feet or not contact:
                 continue
-            polygon = support_polygon(feet, contact, sole_size_m)
+            polygon = support_polygon(
+                [
+                    (feet[side]["pos"][0], feet[side]["pos"][1], feet[side]["yaw"])
+                    for side in ("left", "right")
+                    if contact.get(side)
+                ],
+                sole_size_m,
+            )
             if len(polygon) >= 3:
                 ax_ground.add_patch(
                     Polygon(

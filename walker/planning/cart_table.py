@@ -25,6 +25,8 @@ from typing import Literal
 import numpy as np
 from scipy.linalg import lapack
 
+from walker.planning.config import DEFAULT_GRAVITY_M_S2
+
 Boundary = Literal["velocity", "position"]
 
 
@@ -122,7 +124,7 @@ def solve_com(
     com_height_m: float,
     dt_s: float,
     *,
-    gravity_m_s2: float = 9.81,
+    gravity_m_s2: float = DEFAULT_GRAVITY_M_S2,
     start: Boundary = "velocity",
     end: Boundary = "velocity",
     start_value: np.ndarray | float = 0.0,
@@ -154,7 +156,7 @@ def zmp_of_com(
     com_height_m: float,
     dt_s: float,
     *,
-    gravity_m_s2: float = 9.81,
+    gravity_m_s2: float = DEFAULT_GRAVITY_M_S2,
     before: np.ndarray | float | None = None,
     after: np.ndarray | float | None = None,
 ) -> np.ndarray:

@@ -1,13 +1,26 @@
-"""Walking configuration: one frozen dataclass, units in the field names."""
+"""Walking configuration: one frozen dataclass, units in the field names.
+
+:class:`WalkConfig` is the one vocabulary of the walk: the scenario's ``[walk]`` table,
+the gym env, the bench and the tests all build it, with the defaults given here. Two
+values come from the model when a run starts (:meth:`WalkConfig.for_model`): the cart
+height, when the scenario leaves it to the ``home`` keyframe, and gravity.
+"""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
-from walker.errors import ConfigError
+from walker.planning.footsteps import Side
+from walker.planning.validation import check_range, require
 
-GRAVITY_M_S2 = 9.81
+DEFAULT_GRAVITY_M_S2 = 9.81
+"""MuJoCo's default gravity (a model without ``<option gravity>`` has it); used only
+where no model gives one (pure planning, tests)."""
+COM_HEIGHT_BAND_M = (0.60, 0.78)
+"""Cart heights the HRP-2L-like legs reach: below, the knees fold past their range;
+above, the legs stretch straight."""
 
 
 @dataclass(frozen=True)
@@ -15,60 +28,98 @@ class WalkConfig:
     """Timing and geometry of the walk.
 
     Attributes:
-        com_height_m: Cart height z_c of the cart-table model (the CoM height).
+        com_height_m: Cart height z_c of the cart-table model (the CoM height), or
+            ``None`` for the model's home CoM height (resolved by :meth:`for_model`).
         single_support_s: T_sup, single-support duration of one step.
         double_support_s: T_dbl, double-support duration of one step.
         initial_double_support_s: Double support before the first step, in which the
             ZMP shifts from between the feet onto the first support foot.
         step_height_m: Swing-foot clearance at mid-swing.
-        dt_s: Sampling period of the pattern (the control period).
+        first_swing: The foot that swings first after standing.
+        max_steps: Stop after this many steps (a stop step, then standing); ``None``
+            for no limit.
+        dt_s: Sampling period of the pattern, which is the control period.
         tail_s: Double support held at the end of each horizon, ZMP between the feet.
         stop_transition_s: Double support in which the ZMP moves to between the feet
             after the last step of a horizon (and when standing).
-        gravity_m_s2: Gravity.
+        gravity_m_s2: Gravity; a run takes the model's (:meth:`for_model`).
     """
 
-    com_height_m: float = 0.74
+    com_height_m: float | None = None
     single_support_s: float = 0.7
     double_support_s: float = 0.1
     initial_double_support_s: float = 1.0
     step_height_m: float = 0.05
+    first_swing: Side = "left"
+    max_steps: int | None = None
     dt_s: float = 0.005
     tail_s: float = 0.8
     stop_transition_s: float = 0.5
-    gravity_m_s2: float = GRAVITY_M_S2
+    gravity_m_s2: float = DEFAULT_GRAVITY_M_S2
 
     def __post_init__(self) -> None:
-        for name in (
-            "com_height_m",
-            "single_support_s",
+        if self.com_height_m is not None:
+            check_range("com_height_m", self.com_height_m, *COM_HEIGHT_BAND_M, unit="m")
+        check_range("single_support_s", self.single_support_s, 0.0, 2.0, low_open=True, unit="s")
+        check_range("double_support_s", self.double_support_s, 0.0, 1.0, low_open=True, unit="s")
+        require(
+            self.double_support_s < self.single_support_s,
             "double_support_s",
+            f"got {self.double_support_s:g} s; must be shorter than single_support_s "
+            f"= {self.single_support_s:g} s",
+        )
+        check_range(
             "initial_double_support_s",
-            "step_height_m",
-            "dt_s",
-            "tail_s",
-            "stop_transition_s",
-            "gravity_m_s2",
-        ):
-            value = getattr(self, name)
-            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
-                raise ConfigError(
-                    f"WalkConfig.{name} must be a positive finite number, got {value!r}"
-                )
-        if self.double_support_s >= self.single_support_s:
-            raise ConfigError(
-                f"WalkConfig.double_support_s ({self.double_support_s} s) must be shorter than "
-                f"single_support_s ({self.single_support_s} s)"
-            )
+            self.initial_double_support_s,
+            0.0,
+            5.0,
+            low_open=True,
+            unit="s",
+        )
+        check_range("step_height_m", self.step_height_m, 0.01, 0.15, unit="m")
+        require(
+            self.first_swing in ("left", "right"),
+            "first_swing",
+            f"got {self.first_swing!r}; allowed 'left' or 'right'",
+        )
+        if self.max_steps is not None:
+            require(self.max_steps >= 0, "max_steps", f"got {self.max_steps}; allowed >= 0")
+        for name in ("dt_s", "tail_s", "stop_transition_s", "gravity_m_s2"):
+            check_range(name, getattr(self, name), 0.0, low_open=True)
         for name in ("single_support_s", "double_support_s", "initial_double_support_s"):
             ratio = getattr(self, name) / self.dt_s
-            if abs(ratio - round(ratio)) > 1e-6:
-                raise ConfigError(f"WalkConfig.{name} must be a multiple of dt_s = {self.dt_s} s")
+            require(
+                abs(ratio - round(ratio)) <= 1e-6,
+                name,
+                f"got {getattr(self, name):g} s; must be a multiple of dt_s = {self.dt_s:g} s",
+            )
+
+    def for_model(self, home_com_height_m: float, gravity_m_s2: float) -> WalkConfig:
+        """The configuration a run uses on a model.
+
+        Args:
+            home_com_height_m: The model's CoM height at its ``home`` keyframe, m; it
+                replaces a ``None`` cart height.
+            gravity_m_s2: The model's gravity (``-model.opt.gravity[2]``).
+        """
+        height = self.com_height_m if self.com_height_m is not None else home_com_height_m
+        return dataclasses.replace(self, com_height_m=height, gravity_m_s2=gravity_m_s2)
+
+    @property
+    def z_c_m(self) -> float:
+        """The cart height z_c, m.
+
+        Raises:
+            ValueError: The height is still ``None`` (call :meth:`for_model` first).
+        """
+        if self.com_height_m is None:
+            raise ValueError("WalkConfig.com_height_m is None: resolve it with for_model()")
+        return self.com_height_m
 
     @property
     def omega(self) -> float:
         """Pendulum natural frequency :math:`\\omega = \\sqrt{g / z_c}` in 1/s."""
-        return math.sqrt(self.gravity_m_s2 / self.com_height_m)
+        return math.sqrt(self.gravity_m_s2 / self.z_c_m)
 
     @property
     def step_s(self) -> float:

@@ -104,7 +104,7 @@ class StartConstrainedSolver:
     @classmethod
     def create(cls, config: WalkConfig, n: int) -> StartConstrainedSolver:
         """Factor once for a horizon of ``n`` samples."""
-        a, b = cart_table.coefficients(config.com_height_m, config.dt_s, config.gravity_m_s2)
+        a, b = cart_table.coefficients(config.z_c_m, config.dt_s, config.gravity_m_s2)
         factor = cart_table.factorize(n - 1, a, b, "position", "velocity")
         phi = adjustment_shape(n, config.dt_s)
         response = factor.solve(phi[1:].copy())

@@ -1,0 +1,93 @@
+"""``walker run --video``: offscreen frames of the run, tracking the pelvis."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import mujoco
+
+from walker.control.episode import Push
+from walker.control.records import ControlPeriod, EpisodeEnd
+from walker.errors import WalkerError
+from walker.model import RobotModel
+from walker.planning.footsteps import WalkParameters
+
+VIDEO_FPS = 30
+VIDEO_SIZE = (480, 640)  # height, width in pixels
+VIDEO_CAMERA = {"distance": 2.5, "azimuth": 140.0, "elevation": -15.0}
+VIDEO_DEPENDENCY_MESSAGE = (
+    "--video needs imageio and imageio-ffmpeg: pip install imageio imageio-ffmpeg"
+)
+
+_GL_ERRORS = (mujoco.FatalError, RuntimeError, ImportError, AttributeError, OSError)
+"""What creating an offscreen context raises without a usable GL: MuJoCo's own error,
+or PyOpenGL's when ``MUJOCO_GL`` names a backend whose library is missing."""
+
+
+class VideoRecorder:
+    """An :class:`~walker.control.episode.EpisodeRecorder` that renders an MP4.
+
+    A frame is rendered at :data:`VIDEO_FPS` of simulated time, after the period that
+    reaches the frame's time.
+
+    Args:
+        path: The ``.mp4`` to write.
+        robot: The model.
+        data: The simulation's data.
+
+    Raises:
+        WalkerError: imageio or its ffmpeg backend is missing, or there is no GL.
+    """
+
+    def __init__(self, path: Path, robot: RobotModel, data: mujoco.MjData) -> None:
+        try:
+            import imageio.v2 as imageio
+            import imageio_ffmpeg  # noqa: F401  (the writer's backend)
+        except ImportError as exc:
+            raise WalkerError(VIDEO_DEPENDENCY_MESSAGE) from exc
+        self.robot = robot
+        self.data = data
+        height, width = VIDEO_SIZE
+        try:
+            self.renderer = mujoco.Renderer(robot.model, height, width)
+        except _GL_ERRORS as exc:
+            raise WalkerError(_gl_message(exc)) from exc
+        self.camera = mujoco.MjvCamera()
+        self.camera.type = mujoco.mjtCamera.mjCAMERA_FREE
+        self.camera.distance = VIDEO_CAMERA["distance"]
+        self.camera.azimuth = VIDEO_CAMERA["azimuth"]
+        self.camera.elevation = VIDEO_CAMERA["elevation"]
+        self.writer = imageio.get_writer(str(path), fps=VIDEO_FPS, codec="libx264", quality=7)
+        self.next_frame_s = 0.0
+        self.frames = 0
+
+    def command(self, t_s: float, command: WalkParameters | None) -> None:
+        """Nothing to draw."""
+
+    def push(self, t_s: float, push: Push) -> None:
+        """Nothing to draw."""
+
+    def period(self, record: ControlPeriod) -> None:
+        """Render a frame if simulated time has reached the next frame time."""
+        if record.t_s + 1e-9 < self.next_frame_s:
+            return
+        self.camera.lookat[:] = self.data.xpos[self.robot.pelvis_body]
+        self.renderer.update_scene(self.data, camera=self.camera)
+        self.writer.append_data(self.renderer.render())
+        self.frames += 1
+        self.next_frame_s = self.frames / VIDEO_FPS
+
+    def end(self, end: EpisodeEnd) -> None:
+        """Nothing to draw."""
+
+    def close(self) -> None:
+        """Finish the file and free the GL context."""
+        try:
+            self.writer.close()
+        finally:
+            self.renderer.close()
+
+
+def _gl_message(exc: Exception) -> str:
+    message = " ".join(str(exc).split())
+    return f"--video cannot render offscreen ({message}); set MUJOCO_GL=egl or MUJOCO_GL=osmesa"

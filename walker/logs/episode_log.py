@@ -1,0 +1,214 @@
+"""The episode log: one MCAP file per episode, written the same way by every driver.
+
+:class:`EpisodeLog` is an :class:`~walker.control.episode.EpisodeRecorder`: ``walker
+run``, the gym env and sweeps hand it to their :class:`~walker.control.episode.Episode`
+and it writes the run metadata, the robot's geometry, the commands, the pushes, every
+regeneration's footsteps, the state and joints of every control period, the body
+poses and markers, and the end. This is the one place where the loop's typed records
+become log messages (see ``logs/README.md`` for the channels, field by field).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import time
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import mujoco
+
+import walker
+from walker.control.episode import Push
+from walker.control.records import ControlPeriod, EndReason, EpisodeEnd
+from walker.logs.scene import marker_entities, robot_bodies, robot_entities, robot_geoms
+from walker.logs.writer import McapLogWriter
+from walker.model import JOINT_NAMES, SIDES, RobotModel
+from walker.planning.footsteps import WalkParameters
+from walker.planning.pattern import Pattern
+from walker.planning.schedule import PlannedStep
+
+TF_EVERY = 4
+"""Log ``/tf`` every this many control periods (50 Hz at 5 ms)."""
+MARKERS_EVERY = 20
+"""Log the footstep, ZMP and CoM markers on ``/scene`` every this many periods (10 Hz)."""
+
+
+def describe_command(command: WalkParameters | None) -> str:
+    """The detail of a ``command`` event."""
+    if command is None:
+        return "stand"
+    if command.stop:
+        return "stop"
+    return (
+        f"sx={command.sx_m:g} m sy={command.sy_m:g} m "
+        f"stheta={math.degrees(command.stheta_rad):g} deg"
+    )
+
+
+def describe_push(push: Push) -> str:
+    """The detail of a ``push`` event."""
+    force = ", ".join(f"{f:g}" for f in push.force_n)
+    return f"{push.body} [{force}] N for {push.duration_s:g} s"
+
+
+def footstep_records(planned: Sequence[PlannedStep]) -> list[dict[str, Any]]:
+    """Planned steps as ``/walker/footsteps`` entries."""
+    return [
+        {
+            "side": p.step.side,
+            "x": p.step.x_m,
+            "y": p.step.y_m,
+            "yaw": p.step.yaw_rad,
+            "t_touchdown": p.t_touchdown_s,
+        }
+        for p in planned
+    ]
+
+
+def _xy_or_none(value: Any) -> list[float] | None:
+    return None if value is None else value.tolist()
+
+
+def state_message(record: ControlPeriod) -> dict[str, Any]:
+    """The ``/walker/state`` message of one control period."""
+    return {
+        "t": record.t_s,
+        "com": record.p_world_com.tolist(),
+        "com_planned": record.p_world_com_planned.tolist(),
+        "zmp_reference": record.zmp_reference_xy.tolist(),
+        "zmp_planned": record.zmp_planned_xy.tolist(),
+        "zmp_measured": _xy_or_none(record.zmp_measured_xy),
+        "zmp_ft": _xy_or_none(record.zmp_ft_xy),
+        "zmp_command": record.zmp_command_xy.tolist(),
+        "dcm_error": record.dcm_error_xy.tolist(),
+        "support": record.support.label,
+        "contact": {side: record.in_contact(side) for side in SIDES},
+        "feet": {
+            side: {"pos": sole.p_world_sole.tolist(), "yaw": sole.yaw_rad}
+            for side, sole in record.soles.items()
+        },
+        "pelvis": {
+            "pos": record.p_world_pelvis.tolist(),
+            "quat_wxyz": record.quat_wxyz_world_pelvis.tolist(),
+        },
+        "ik_error_m": record.ik_error_m,
+    }
+
+
+class EpisodeLog:
+    """Writes one episode to an MCAP file.
+
+    Args:
+        path: The ``.mcap`` file (its directory must exist).
+        robot: The model (geometry, body names, its hash and sole size for metadata).
+        data: The simulation's data, whose body poses go to ``/tf``.
+        scenario_text: What ran, as text (the scenario's TOML, or the env's settings).
+        extra_metadata: More metadata entries (``scenario_path``, ``seed``, ...).
+
+    Raises:
+        LogError: The file cannot be created.
+    """
+
+    def __init__(
+        self,
+        path: str | os.PathLike[str],
+        robot: RobotModel,
+        data: mujoco.MjData,
+        scenario_text: str,
+        extra_metadata: Mapping[str, str] | None = None,
+    ) -> None:
+        metadata = {
+            "scenario": scenario_text,
+            "version": walker.__version__,
+            "model_sha256": robot.sha256,
+            "sole_size_m": json.dumps(list(robot.sole_size_m)),
+            "wall_clock_start": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+            **(extra_metadata or {}),
+        }
+        self.writer = McapLogWriter(path, metadata)
+        self.path = self.writer.path
+        self.robot = robot
+        self._data = data
+        self.bodies = robot_bodies(robot)
+        self.body_names = [robot.model.body(b).name for b in self.bodies]
+        self._periods = 0
+        self._pattern: Pattern | None = None
+
+    def start(self, t_s: float, name: str, pattern: Pattern) -> None:
+        """The robot's geometry, the ``start`` event and the initial footstep plan."""
+        self._pattern = pattern
+        self.writer.scene(t_s, robot_entities(robot_geoms(self.robot)))
+        self.writer.event(t_s, "start", name)
+        self.writer.footsteps(t_s, footstep_records(pattern.schedule.steps), pattern.solve_ms)
+
+    # ------------------------------------------------------------------ EpisodeRecorder
+    def command(self, t_s: float, command: WalkParameters | None) -> None:
+        """Log a ``command`` event."""
+        self.writer.event(t_s, "command", describe_command(command))
+
+    def push(self, t_s: float, push: Push) -> None:
+        """Log a ``push`` event."""
+        self.writer.event(t_s, "push", describe_push(push))
+
+    def period(self, record: ControlPeriod) -> None:
+        """Log a control period: state and joints, and regeneration, poses and markers."""
+        w, t = self.writer, record.t_s
+        w.state(state_message(record))
+        w.joints(t, JOINT_NAMES, record.q_rad, record.q_ref_rad, record.tau_nm)
+        regeneration = record.regeneration
+        if regeneration is not None:
+            self._pattern = regeneration.pattern
+            steps = footstep_records(regeneration.pattern.schedule.steps)
+            w.footsteps(regeneration.t_s, steps, regeneration.total_ms)
+            w.event(
+                regeneration.t_s,
+                "regenerate",
+                f"{len(steps)} steps in {regeneration.total_ms:.1f} ms",
+            )
+        if self._periods % TF_EVERY == 0:
+            self._transforms(record)
+        if self._periods % MARKERS_EVERY == 0:
+            self._markers(record)
+        self._periods += 1
+
+    def end(self, end: EpisodeEnd) -> None:
+        """Log the end: a ``fall`` or ``divergence`` event when so, then ``end``."""
+        if end.reason in (EndReason.FALL, EndReason.DIVERGENCE):
+            self.writer.event(end.t_s, end.reason.value, end.detail)
+        detail = end.reason.value
+        if end.reason is EndReason.ERROR:
+            detail = f"error: {end.detail}"
+        self.writer.event(end.t_s, "end", detail)
+
+    # ------------------------------------------------------------------ helpers
+    def _transforms(self, record: ControlPeriod) -> None:
+        d = self._data
+        self.writer.transforms(
+            record.t_s,
+            (
+                ("world", name, d.xpos[b], d.xquat[b])
+                for b, name in zip(self.bodies, self.body_names, strict=True)
+            ),
+        )
+
+    def _markers(self, record: ControlPeriod) -> None:
+        assert self._pattern is not None
+        upcoming = [
+            {"side": p.step.side, "x": p.step.x_m, "y": p.step.y_m, "yaw": p.step.yaw_rad}
+            for p in self._pattern.schedule.steps
+            if p.t_touchdown_s > record.t_s
+        ]
+        entities = marker_entities(
+            record.t_s,
+            upcoming,
+            record.zmp_measured_xy,
+            record.p_world_com,
+            self.robot.sole_size_m,
+        )
+        self.writer.scene(record.t_s, entities)
+
+    def close(self) -> None:
+        """Write the summary and footer; idempotent."""
+        self.writer.close()
