@@ -101,8 +101,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if args.video is not None:
         _default_gl_for_video()
     _import_mujoco()
-    from walker.model import RobotModel
     from walker.frontends.run import run_scenario
+    from walker.model import RobotModel
     from walker.scenario import load_scenario
 
     robot = RobotModel(args.model)
@@ -164,9 +164,9 @@ def _run_summary(result: dict[str, Any]) -> str:
 
 def _cmd_plan(args: argparse.Namespace) -> int:
     _import_mujoco()
-    from walker.model import RobotModel
     from walker.frontends.outputs import check_output_path
     from walker.frontends.plan import plan_scenario
+    from walker.model import RobotModel
     from walker.scenario import load_scenario
 
     robot = RobotModel(args.model)
@@ -213,9 +213,9 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
 
 def _cmd_report(args: argparse.Namespace) -> int:
-    from walker.logs.reader import read_log
-    from walker.frontends.report import plot_report, report_metrics
     from walker.frontends.outputs import check_output_path
+    from walker.frontends.report import plot_report, report_metrics
+    from walker.logs.reader import read_log
 
     if args.plot is not None:
         check_output_path(Path(args.plot), "plot")

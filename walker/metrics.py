@@ -15,9 +15,10 @@ from typing import Any
 import numpy as np
 
 from walker.control.records import ControlPeriod
+from walker.planning.footsteps import Side
 from walker.planning.geometry import signed_distance_inside, support_polygon
 
-_FEET = ("left", "right")
+_FEET: tuple[Side, Side] = ("left", "right")
 _MIN_PLANNED_DISTANCE_M = 0.1  # below this the ratio would blow up on a stand-still run
 
 

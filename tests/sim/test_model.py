@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from walker.control.measurement import ZmpSensors
-from walker.metrics import signed_distance_inside, sole_corners
 from walker.model import JOINT_NAMES, ROOT_JOINT, SIDES, SOLE_GEOM, RobotModel
+from walker.planning.geometry import signed_distance_inside, sole_corners
 
 pytestmark = pytest.mark.sim
 

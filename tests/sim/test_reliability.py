@@ -28,7 +28,8 @@ import pytest
 from mcap.writer import Writer
 
 from walker.cli import main
-from walker.control.simulation import ControlRecord, WalkingSimulation
+from walker.control.records import ControlPeriod as ControlRecord
+from walker.control.simulation import WalkingSimulation
 from walker.errors import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_INTERNAL, ActionError, ModelError
 from walker.logs.reader import read_log
 from walker.model import RobotModel, default_model_dir
@@ -577,7 +578,7 @@ def _nan_velocity(sim: WalkingSimulation, record: ControlRecord | None) -> None:
 
 def _nan_state(sim: WalkingSimulation, record: ControlRecord | None) -> None:
     assert record is not None
-    record.state["com"] = [math.nan, 0.0, 0.0]
+    record.p_world_com[0] = math.nan
 
 
 DIVERGENCES = {

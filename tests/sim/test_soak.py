@@ -25,8 +25,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import pytest
 
-from walker.control.simulation import WalkingSimulation
-from walker.frontends.run import stabilizer_gains, walk_config
+from walker.control.episode import Episode
+from walker.frontends.run import simulation_for
 from walker.model import RobotModel
 from walker.planning.footsteps import StepLimits, WalkParameters
 from walker.scenario import parse_scenario
@@ -98,11 +98,12 @@ class SoakResult:
 def soak(duration_s: float, seed: int, robot: RobotModel) -> SoakResult:
     """Walk under random joystick commands for ``duration_s`` of simulated time."""
     scenario = parse_scenario(SCENARIO)
-    sim = WalkingSimulation(robot, walk_config(scenario, robot), stabilizer_gains(scenario))
+    sim = simulation_for(scenario, robot)
+    episode = Episode(sim)
     rng = np.random.default_rng(seed)
     limits = StepLimits()
     result = SoakResult()
-    dt = sim.loop.control_dt_s
+    dt = sim.control_dt_s
     periods_per_command = round(COMMAND_PERIOD_S / dt)
     periods_per_minute = round(60.0 / dt)
     command = None
@@ -112,17 +113,17 @@ def soak(duration_s: float, seed: int, robot: RobotModel) -> SoakResult:
             command = draw_command(rng)
             limits.check(command)  # the generator stays within the step limits
             result.commands = [*result.commands[-2:], (sim.time_s, command)]
-        record = sim.step(command)
-        if record.regeneration is not None and record.regeneration.landed is not None:
-            result.steps += 1
-        if sim.fell or sim.warnings():
+        record = episode.step(command)
+        if record is not None and record.regeneration is not None:
+            result.steps += record.regeneration.landed is not None
+        if episode.end is not None:
             break
         if (k + 1) % periods_per_minute == 0:
             result.rss_mb.append((sim.time_s, rss_mb()))
     result.wall_time_s = time.perf_counter() - start
     result.sim_time_s = sim.time_s
-    result.fell = sim.fell
-    result.fall_reason = sim.fall_reason
+    result.fell = episode.end is not None and episode.end.fell
+    result.fall_reason = episode.end.detail if episode.end is not None else ""
     result.warnings = sim.warnings()
     return result
 

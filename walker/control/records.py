@@ -14,6 +14,7 @@ the pelvis orientation as MuJoCo's (w, x, y, z).
 from __future__ import annotations
 
 import enum
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -55,8 +56,10 @@ class EndReason(enum.Enum):
     """SIGTERM arrived; likewise."""
     ERROR = "error"
     """An exception escaped the loop (re-raised after the log was closed)."""
+    RESET = "reset"
+    """The gym env was reset before the episode ended by itself."""
     CLOSED = "closed"
-    """The gym env was reset or closed before the episode ended by itself."""
+    """The gym env was closed before the episode ended by itself."""
 
 
 @dataclass(frozen=True)
@@ -126,7 +129,7 @@ class ControlPeriod:
     dcm_error_xy: np.ndarray
     support: SupportPhase
     measurement: ZmpMeasurement
-    soles: dict[str, SolePose]
+    soles: Mapping[Side, SolePose]
     p_world_pelvis: np.ndarray
     quat_wxyz_world_pelvis: np.ndarray
     ik_error_m: float

@@ -37,7 +37,7 @@ from walker.control.targets import (
 from walker.errors import ConfigError
 from walker.model import COM_SENSOR, COM_VEL_SENSOR, JOINT_NAMES, SIDES, RobotModel
 from walker.planning.config import WalkConfig
-from walker.planning.footsteps import StepLimits, WalkParameters, stance_footsteps
+from walker.planning.footsteps import Side, StepLimits, WalkParameters, stance_footsteps
 from walker.planning.geometry import support_polygon
 from walker.planning.online import OnlinePlanner, Regeneration
 
@@ -271,7 +271,7 @@ class WalkingSimulation:
             [(soles[s][0], soles[s][1], float(soles[s][3])) for s in SIDES if support.supports(s)],
             self.robot.sole_size_m,
         )
-        feet = {
+        feet: dict[Side, FootInput] = {
             side: FootInput(
                 meas.feet[side].in_contact,
                 meas.feet[side].normal_force_n,

@@ -39,6 +39,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from walker.planning.footsteps import Side
 from walker.planning.geometry import project_into_polygon
 from walker.planning.validation import check_range
 
@@ -158,9 +159,9 @@ class Stabilizer:
         zmp_planned: np.ndarray,
         dcm_error: np.ndarray,
         polygon: np.ndarray,
-        feet: Mapping[str, FootInput],
+        feet: Mapping[Side, FootInput],
         zmp_measured: np.ndarray | None,
-        desired_force_n: dict[str, float] | None = None,
+        desired_force_n: Mapping[Side, float] | None = None,
     ) -> StabilizerOutput:
         """One control period.
 

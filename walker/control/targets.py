@@ -78,8 +78,8 @@ def support_weights(pattern: Pattern, k: int) -> dict[str, float]:
     k = min(k, len(pattern.t) - 1)
     phase = SupportPhase(int(pattern.sampled.support[k]))
     if phase is not SupportPhase.DOUBLE:
-        left = 1.0 if phase is SupportPhase.LEFT else 0.0
-        return {"left": left, "right": 1.0 - left}
+        share = 1.0 if phase is SupportPhase.LEFT else 0.0
+        return {"left": share, "right": 1.0 - share}
     left = pattern.sampled.left_foot[k, :2]
     right = pattern.sampled.right_foot[k, :2]
     axis = left - right

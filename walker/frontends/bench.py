@@ -62,7 +62,7 @@ from walker.planning.online import OnlinePlanner
 from walker.planning.pattern import Pattern, solve_pattern
 from walker.scenario import Scenario, command_at, load_scenario
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 SCENARIO_DIR = ROOT / "scenarios"
 FORWARD = SCENARIO_DIR / "forward.toml"
 STROLL = SCENARIO_DIR / "stroll.toml"

@@ -485,7 +485,7 @@ class HRP2LWalkEnv(MujocoEnv, utils.EzPickle):
         return super().reset(seed=seed, options=options)
 
     def reset_model(self) -> np.ndarray:
-        self._end_episode()
+        self._end_episode(EndReason.RESET)
         sim, robot = self.sim, self.robot
         sim.reset()
         sim.joint_residual[:] = 0.0
@@ -595,13 +595,13 @@ class HRP2LWalkEnv(MujocoEnv, utils.EzPickle):
 
     def close(self) -> None:
         """Close the episode's log and the renderer."""
-        self._end_episode()
+        self._end_episode(EndReason.CLOSED)
         super().close()
 
     # ------------------------------------------------------------------ commands
     def _next_swing(self) -> Side:
         steps = self.sim.planner.pattern.schedule.steps
-        return other_side(steps[0].step.side) if steps else self.sim.first_swing
+        return other_side(steps[0].step.side) if steps else self.sim.walk.first_swing
 
     def _velocity_command(self) -> WalkParameters:
         return command_from_velocity(
@@ -700,7 +700,7 @@ class HRP2LWalkEnv(MujocoEnv, utils.EzPickle):
         }
         for planned_side, x, y, yaw in steps:
             latest[planned_side] = (x, y, yaw)
-        side: Side = other_side(steps[-1][0]) if steps else self.sim.first_swing
+        side: Side = other_side(steps[-1][0]) if steps else self.sim.walk.first_swing
         while len(steps) < HORIZON_STEPS:
             steps.append((side, *latest[side]))
             side = other_side(side)
@@ -744,11 +744,11 @@ class HRP2LWalkEnv(MujocoEnv, utils.EzPickle):
         target = f"target_velocity = {self._target.tolist()}"
         self._log.start(self.sim.time_s, target, self.sim.planner.pattern)
 
-    def _end_episode(self) -> None:
+    def _end_episode(self, reason: EndReason) -> None:
         """End the running episode (reset or close) and close its log."""
         episode = getattr(self, "episode", None)  # None when __init__ failed early
         if episode is not None and episode.end is None:
-            episode.finish(EndReason.CLOSED)
+            episode.finish(reason)
         self._close_log()
 
     def _close_log(self) -> None:

@@ -193,7 +193,7 @@ def plan_scenario(scenario: Scenario, *, robot: RobotModel | None = None) -> Pla
     robot = robot if robot is not None else RobotModel()
     config = scenario.walk.for_model(robot.home_com_height_m, -float(robot.model.opt.gravity[2]))
     multibody = MultibodyZmp(robot, iterations=PLAN_CORRECTION_ITERATIONS, stride=1)
-    multibody.set_com_height(config.com_height_m)
+    multibody.set_com_height(config.z_c_m)
     left, right, com_xy = home_stance(robot)
     limits = StepLimits(stance_width_m=float(np.linalg.norm(left.xy - right.xy)))
     uncorrected: list[Pattern] = []
@@ -238,7 +238,7 @@ def plan_scenario(scenario: Scenario, *, robot: RobotModel | None = None) -> Pla
         scenario=scenario.name,
         duration_s=scenario.duration_s,
         dt_s=dt,
-        com_height_m=config.com_height_m,
+        com_height_m=config.z_c_m,
         steps=len(footsteps),
         solve_ms=median([r.pattern.solve_ms for r, _ in parts]),
         regeneration_ms=median([r.total_ms for r in full]),

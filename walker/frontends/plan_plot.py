@@ -18,10 +18,10 @@ from typing import Any
 
 import numpy as np
 
-from walker.planning.geometry import sole_corners
-from walker.planning.cart_table import zmp_of_com
-from walker.frontends.report import finish_ground_plane
 from walker.frontends.plan import PlanResult
+from walker.frontends.report import finish_ground_plane
+from walker.planning.cart_table import zmp_of_com
+from walker.planning.geometry import sole_corners
 
 _DPI = 120
 _STILL_TOL_M = 1e-9

@@ -148,8 +148,8 @@ _FOOTSTEP_THICKNESS_M = 0.002
 def marker_entities(
     t: float,
     footsteps: Iterable[Mapping[str, Any]],
-    zmp_xy: Sequence[float] | None,
-    com_xyz: Sequence[float] | None,
+    zmp_xy: Vector | None,
+    com_xyz: Vector | None,
     sole_size_m: Sequence[float],
 ) -> list[dict[str, Any]]:
     """Foxglove scene entities for the footstep plan, the ZMP and the CoM, in ``world``.

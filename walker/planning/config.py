@@ -28,13 +28,13 @@ class WalkConfig:
     """Timing and geometry of the walk.
 
     Attributes:
-        com_height_m: Cart height z_c of the cart-table model (the CoM height), or
-            ``None`` for the model's home CoM height (resolved by :meth:`for_model`).
         single_support_s: T_sup, single-support duration of one step.
         double_support_s: T_dbl, double-support duration of one step.
         initial_double_support_s: Double support before the first step, in which the
             ZMP shifts from between the feet onto the first support foot.
         step_height_m: Swing-foot clearance at mid-swing.
+        com_height_m: Cart height z_c of the cart-table model (the CoM height), or
+            ``None`` for the model's home CoM height (resolved by :meth:`for_model`).
         first_swing: The foot that swings first after standing.
         max_steps: Stop after this many steps (a stop step, then standing); ``None``
             for no limit.
@@ -45,11 +45,11 @@ class WalkConfig:
         gravity_m_s2: Gravity; a run takes the model's (:meth:`for_model`).
     """
 
-    com_height_m: float | None = None
     single_support_s: float = 0.7
     double_support_s: float = 0.1
     initial_double_support_s: float = 1.0
     step_height_m: float = 0.05
+    com_height_m: float | None = None
     first_swing: Side = "left"
     max_steps: int | None = None
     dt_s: float = 0.005
