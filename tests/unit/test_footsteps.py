@@ -9,10 +9,12 @@ import pytest
 
 from walker.errors import WalkParameterError
 from walker.planning.footsteps import (
+    ClipReason,
     Footstep,
     StepLimits,
     WalkParameters,
     next_footstep,
+    next_footstep_clipped,
     other_side,
     plan_footsteps,
     stance_footsteps,
@@ -116,10 +118,25 @@ def test_stop_step_closes_to_the_stance_width() -> None:
         (WalkParameters(sx_m=math.nan), "finite"),
     ],
 )
-def test_out_of_reach_raises_naming_the_parameter(params: WalkParameters, name: str) -> None:
-    _, right = stance_footsteps()
+def test_out_of_range_command_fails_the_check_naming_the_parameter(
+    params: WalkParameters, name: str
+) -> None:
+    """The check validates commands written down in advance (scenario files)."""
     with pytest.raises(WalkParameterError, match=name):
-        next_footstep(right, params, LIMITS)
+        LIMITS.check(params)
+
+
+def test_planner_raises_for_nan_but_clips_out_of_reach() -> None:
+    _, right = stance_footsteps()
+    with pytest.raises(WalkParameterError, match="finite"):
+        next_footstep(right, WalkParameters(sx_m=math.nan), LIMITS)
+    with pytest.raises(WalkParameterError, match="finite"):
+        next_footstep(right, WalkParameters(), LIMITS, yaw_deficit_rad=math.inf)
+    step, clip = next_footstep_clipped(right, WalkParameters(sx_m=0.5), LIMITS)
+    assert clip is not None and clip.reasons == (ClipReason.REACH,)
+    assert step.x_m == pytest.approx(LIMITS.sx_max_m, abs=POSITION_TOLERANCE_M)
+    assert clip.applied.sx_m == pytest.approx(LIMITS.sx_max_m, abs=POSITION_TOLERANCE_M)
+    assert clip.requested == WalkParameters(sx_m=0.5)
 
 
 def test_limits_are_inclusive() -> None:
