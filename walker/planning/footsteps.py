@@ -371,6 +371,10 @@ def _separation_in_support_m(pose: PoseInSupport, limits: StepLimits) -> float:
 
 
 _BISECTION_TOLERANCE = 1e-9  # of the path parameter in [0, 1]
+# A landing this close to a bound counts as within it, so that re-clipping a clipped
+# landing (after a round trip through world coordinates) changes nothing.
+_ROUND_OFF_M = 1e-9
+_ROUND_OFF_RAD = 1e-9
 
 # A landing as a function of (yaw out, lateral parameter): the book's R(yaw)[sx, sy] for
 # commands, the support-frame pose itself for desired landings.
@@ -419,13 +423,15 @@ def _feasible(
     """
     reasons: list[ClipReason] = []
     yaw = min(max(yaw_out_rad, -limits.stheta_max_rad), limits.stheta_max_rad)
-    if yaw != yaw_out_rad:
+    if abs(yaw - yaw_out_rad) > _ROUND_OFF_RAD:
         reasons.append(ClipReason.YAW_PER_STEP)
     asked = make(yaw, lateral)
     pose = _in_reach(asked, limits)
-    if pose != asked:
+    moved_m = abs(pose.forward_m - asked.forward_m) + abs(pose.lateral_out_m - asked.lateral_out_m)
+    if moved_m > _ROUND_OFF_M:
         reasons.append(ClipReason.REACH)
-    if _separation_in_support_m(pose, limits) >= limits.sole_clearance_m:
+    separation_m = _separation_in_support_m(pose, limits)
+    if separation_m >= limits.sole_clearance_m - _ROUND_OFF_M:
         return pose, tuple(reasons)
     reasons.append(ClipReason.SOLE_CLEARANCE)
 
@@ -506,7 +512,7 @@ def next_footstep_clipped(
     reasons: tuple[ClipReason, ...] = ()
     bound = limits.stheta_max_rad
     stheta = min(max(params.stheta_rad, -bound), bound)
-    if stheta != params.stheta_rad:
+    if abs(stheta - params.stheta_rad) > _ROUND_OFF_RAD:
         reasons = (ClipReason.YAW_PER_STEP,)  # the excess is dropped, not owed
     yaw_out = _sign(swing) * (stheta + yaw_deficit_rad)
     sx = params.sx_m
@@ -572,6 +578,8 @@ def clip_footstep(support: Footstep, desired: Footstep, limits: StepLimits) -> C
         return PoseInSupport(forward, lateral_out_m, yaw_out_rad)
 
     pose, reasons = _feasible(make, asked.yaw_out_rad, asked.lateral_out_m, True, limits)
+    if not reasons:
+        return ClippedStep(desired, None)  # as given, not rebuilt through the frame
     requested = _as_walk_parameters(asked, desired.side)
     return _clipped_step(support, desired.side, pose, reasons, requested, asked.yaw_out_rad, limits)
 
