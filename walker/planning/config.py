@@ -8,6 +8,8 @@ from dataclasses import dataclass
 from walker.errors import ConfigError
 
 GRAVITY_M_S2 = 9.81
+GENERATORS = ("cart_table", "lip")
+"""Pattern generators: the cart-table (ZMP-based) one and the book's 3D-LIP one."""
 
 
 @dataclass(frozen=True)
@@ -26,6 +28,12 @@ class WalkConfig:
         stop_transition_s: Double support in which the ZMP moves to between the feet
             after the last step of a horizon (and when standing).
         gravity_m_s2: Gravity.
+        generator: Pattern generator, ``"cart_table"`` (Nishiwaki's tridiagonal solve,
+            with the multi-body correction) or ``"lip"`` (the book's 3D linear inverted
+            pendulum with walk primitives and modified foot placement, uncorrected).
+        lip_weight_position: Weight a of the squared end-position error in the LIP's
+            foot-placement cost :math:`a(x_d - x_f)^2 + b(\\dot x_d - \\dot x_f)^2`, 1/m².
+        lip_weight_velocity: Weight b of the squared end-velocity error, s²/m².
     """
 
     com_height_m: float = 0.74
@@ -37,6 +45,9 @@ class WalkConfig:
     tail_s: float = 0.8
     stop_transition_s: float = 0.5
     gravity_m_s2: float = GRAVITY_M_S2
+    generator: str = "cart_table"
+    lip_weight_position: float = 10.0
+    lip_weight_velocity: float = 1.0
 
     def __post_init__(self) -> None:
         for name in (
@@ -64,6 +75,21 @@ class WalkConfig:
             ratio = getattr(self, name) / self.dt_s
             if abs(ratio - round(ratio)) > 1e-6:
                 raise ConfigError(f"WalkConfig.{name} must be a multiple of dt_s = {self.dt_s} s")
+        if self.generator not in GENERATORS:
+            raise ConfigError(
+                f"WalkConfig.generator must be one of {', '.join(GENERATORS)}, "
+                f"got {self.generator!r}"
+            )
+        for name in ("lip_weight_position", "lip_weight_velocity"):
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
+                raise ConfigError(
+                    f"WalkConfig.{name} must be a non-negative finite number, got {value!r}"
+                )
+        if self.lip_weight_position + self.lip_weight_velocity <= 0:
+            raise ConfigError(
+                "WalkConfig.lip_weight_position and lip_weight_velocity must not both be zero"
+            )
 
     @property
     def omega(self) -> float:

@@ -45,6 +45,12 @@ class Pattern:
             accelerations at sample 0 are central differences too; shape (2,).
         correction: ZMP error of each multi-body correction iteration (filled by the
             corrector; empty when uncorrected).
+        generator: Which generator made it: ``"cart_table"`` or ``"lip"``
+            (:mod:`walker.planning.lip`, which meets both start conditions exactly and
+            leaves ``adjustment_xy`` zero).
+        foot_modifications_m: One (dx, dy) per ``schedule.steps``: how far the LIP
+            generator moved that foot place from the planned one (:math:`p^* - p`);
+            empty for the cart-table generator, which places the ZMP where planned.
     """
 
     schedule: Schedule
@@ -55,6 +61,8 @@ class Pattern:
     solve_ms: float
     com_before: np.ndarray
     correction: tuple[dict, ...] = field(default=())
+    generator: str = "cart_table"
+    foot_modifications_m: tuple[tuple[float, float], ...] = ()
 
     @property
     def t(self) -> np.ndarray:
