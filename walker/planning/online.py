@@ -4,8 +4,11 @@
 At every touchdown (one step cycle) it lands the step, plans the next three footsteps
 from the newest joystick command, and solves a new horizon that starts at the executing
 pattern's CoM position and velocity. Replanning reads as
-``(old pattern, t, new steps) -> new pattern``. An optional corrector (the multi-body
-ZMP correction, which needs MuJoCo) is applied to every new pattern.
+``(old pattern, t, new steps) -> new pattern``. ``config.generator`` picks the
+generator: the cart-table solve, to which an optional corrector (the multi-body ZMP
+correction, which needs MuJoCo) is applied, or the book's uncorrected 3D-LIP generator
+(:mod:`walker.planning.lip`), which uses the cart-table solve, uncorrected, for the
+transitions it cannot make (starting from standing, a stop announced one step ahead).
 """
 
 from __future__ import annotations
@@ -16,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from walker.planning import lip
 from walker.planning.config import WalkConfig
 from walker.planning.footsteps import (
     Footstep,
@@ -54,7 +58,8 @@ class OnlinePlanner:
         com_xy: Initial CoM (cart) position, at rest.
         first_swing: The foot that swings first after standing.
         max_steps: Stop after this many steps (``None``: no limit).
-        corrector: Applied to every new pattern (multi-body correction), or ``None``.
+        corrector: Applied to every new cart-table pattern (multi-body correction), or
+            ``None``; never applied when ``config.generator`` is ``"lip"``.
     """
 
     def __init__(
@@ -219,11 +224,17 @@ class OnlinePlanner:
         com_before: np.ndarray | None = None,
     ) -> Pattern:
         landed = self.landed if steps else None
+        lip_generator = self.config.generator == "lip"
+        if lip_generator and landed is not None and lip.uses_pendulum(landed, steps):
+            return lip.solve_lip_pattern(
+                t_s, self.left, self.right, landed, zmp_now, steps, self.config,
+                com_now, com_next, com_before,
+            )  # fmt: skip
         schedule = build_schedule(t_s, self.left, self.right, landed, zmp_now, steps, self.config)
         sampled = sample_schedule(schedule, self.config)
         pattern, solver = solve_pattern(
             schedule, sampled, self.config, com_now, com_next, com_before
         )
-        if self.corrector is not None:
+        if self.corrector is not None and not lip_generator:
             pattern = self.corrector(pattern, solver)
         return pattern
