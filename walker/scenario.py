@@ -32,7 +32,7 @@ from typing import Any, Literal
 from walker.control.episode import Push
 from walker.control.stabilizer import StabilizerGains
 from walker.errors import FieldError, ScenarioError, WalkParameterError
-from walker.planning.config import WalkConfig
+from walker.planning.config import COM_HEIGHT_BAND_M, WalkConfig
 from walker.planning.footsteps import StepLimits, WalkParameters
 from walker.planning.validation import check_range, require
 
@@ -416,6 +416,11 @@ def parse_scenario(
         raise ScenarioError(path, None, f"invalid TOML: {err}") from None
     top = _Table(path, "", data, _TOP_KEYS)
     walk = _parse_table(path, "walk", data.get("walk", {}), WalkConfig, _WALK_KEYS)
+    if walk.com_height_m is not None:
+        try:
+            check_range("com_height_m", walk.com_height_m, *COM_HEIGHT_BAND_M, unit="m")
+        except FieldError as err:
+            raise ScenarioError(path, f"walk.{err.key}", err.message) from None
     commands = tuple(
         _parse_command(path, i, entry) for i, entry in enumerate(top.array_of_tables("command"))
     )

@@ -208,7 +208,11 @@ def plan_scenario(scenario: Scenario, *, robot: RobotModel | None = None) -> Pla
     )  # fmt: skip
     dt = config.dt_s
     end_index = _grid_index(scenario.duration_s, dt)
-    parts = [(r, uncorrected[-1]) for r in offline_regenerations(scenario, planner)]
+    parts: list[tuple[Regeneration, Pattern]] = []
+    for regeneration in offline_regenerations(scenario, planner):
+        # The LIP generator is the book's uncorrected one: its pattern is its own "before".
+        corrected = bool(uncorrected) and uncorrected[-1] is not regeneration.pattern
+        parts.append((regeneration, uncorrected.pop() if corrected else regeneration.pattern))
 
     samples = _stitch(parts, multibody, dt, end_index)
     footsteps = tuple(

@@ -18,9 +18,12 @@ from walker.planning.validation import check_range, require
 DEFAULT_GRAVITY_M_S2 = 9.81
 """MuJoCo's default gravity (a model without ``<option gravity>`` has it); used only
 where no model gives one (pure planning, tests)."""
+GENERATORS = ("cart_table", "lip")
+"""Pattern generators: the cart-table (ZMP-based) one and the book's 3D-LIP one."""
 COM_HEIGHT_BAND_M = (0.60, 0.78)
-"""Cart heights the HRP-2L-like legs reach: below, the knees fold past their range;
-above, the legs stretch straight."""
+"""Cart heights the HRP-2L-like model's legs reach: below, the knees fold past their
+range; above, the legs stretch straight. Scenarios are held to it (planning alone, as
+in the book's example at 0.8 m, is not)."""
 
 
 @dataclass(frozen=True)
@@ -43,6 +46,12 @@ class WalkConfig:
         stop_transition_s: Double support in which the ZMP moves to between the feet
             after the last step of a horizon (and when standing).
         gravity_m_s2: Gravity; a run takes the model's (:meth:`for_model`).
+        generator: Pattern generator, ``"cart_table"`` (Nishiwaki's tridiagonal solve,
+            with the multi-body correction) or ``"lip"`` (the book's 3D linear inverted
+            pendulum with walk primitives and modified foot placement, uncorrected).
+        lip_weight_position: Weight a of the squared end-position error in the LIP's
+            foot-placement cost :math:`a(x_d - x_f)^2 + b(\\dot x_d - \\dot x_f)^2`, 1/m².
+        lip_weight_velocity: Weight b of the squared end-velocity error, s²/m².
     """
 
     single_support_s: float = 0.7
@@ -56,10 +65,13 @@ class WalkConfig:
     tail_s: float = 0.8
     stop_transition_s: float = 0.5
     gravity_m_s2: float = DEFAULT_GRAVITY_M_S2
+    generator: str = "cart_table"
+    lip_weight_position: float = 10.0
+    lip_weight_velocity: float = 1.0
 
     def __post_init__(self) -> None:
         if self.com_height_m is not None:
-            check_range("com_height_m", self.com_height_m, *COM_HEIGHT_BAND_M, unit="m")
+            check_range("com_height_m", self.com_height_m, 0.0, low_open=True, unit="m")
         check_range("single_support_s", self.single_support_s, 0.0, 2.0, low_open=True, unit="s")
         check_range("double_support_s", self.double_support_s, 0.0, 1.0, low_open=True, unit="s")
         require(
@@ -86,6 +98,18 @@ class WalkConfig:
             require(self.max_steps >= 0, "max_steps", f"got {self.max_steps}; allowed >= 0")
         for name in ("dt_s", "tail_s", "stop_transition_s", "gravity_m_s2"):
             check_range(name, getattr(self, name), 0.0, low_open=True)
+        require(
+            self.generator in GENERATORS,
+            "generator",
+            f"got {self.generator!r}; allowed {', '.join(repr(g) for g in GENERATORS)}",
+        )
+        for name in ("lip_weight_position", "lip_weight_velocity"):
+            check_range(name, getattr(self, name), 0.0)
+        require(
+            self.lip_weight_position + self.lip_weight_velocity > 0,
+            "lip_weight_position",
+            "the LIP weights a and b must not both be zero",
+        )
         for name in ("single_support_s", "double_support_s", "initial_double_support_s"):
             ratio = getattr(self, name) / self.dt_s
             require(
