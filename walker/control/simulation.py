@@ -161,7 +161,10 @@ class WalkingSimulation:
         left, right = stance_footsteps(
             x_m=0.0, y_m=0.0, width_m=float(np.ptp(self._sole_positions()[:, 1]))
         )
-        self.limits = StepLimits(stance_width_m=abs(left.y_m - right.y_m))
+        length_m, width_m = self.robot.sole_size_m
+        self.limits = StepLimits(
+            stance_width_m=abs(left.y_m - right.y_m), sole_length_m=length_m, sole_width_m=width_m
+        )
         com_xy = self.data.subtree_com[self.robot.pelvis_body][:2].copy()
         self.planner = OnlinePlanner(
             self.walk,

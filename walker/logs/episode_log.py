@@ -25,7 +25,7 @@ from walker.control.records import ControlPeriod, EndReason, EpisodeEnd
 from walker.logs.scene import marker_entities, robot_bodies, robot_entities, robot_geoms
 from walker.logs.writer import McapLogWriter
 from walker.model import JOINT_NAMES, SIDES, RobotModel
-from walker.planning.footsteps import WalkParameters
+from walker.planning.footsteps import StepClip, WalkParameters
 from walker.planning.pattern import Pattern
 from walker.planning.schedule import PlannedStep
 
@@ -44,6 +44,14 @@ def describe_command(command: WalkParameters | None) -> str:
     return (
         f"sx={command.sx_m:g} m sy={command.sy_m:g} m "
         f"stheta={math.degrees(command.stheta_rad):g} deg"
+    )
+
+
+def describe_clip(clip: StepClip) -> str:
+    """The detail of a ``clip`` event: why the next step was clipped, and to what."""
+    return (
+        f"{clip.reason}: requested {describe_command(clip.requested)}, "
+        f"applied {describe_command(clip.applied)}"
     )
 
 
@@ -162,6 +170,8 @@ class EpisodeLog:
             self._pattern = regeneration.pattern
             steps = footstep_records(regeneration.pattern.schedule.steps)
             w.footsteps(regeneration.t_s, steps, regeneration.total_ms)
+            for clip in regeneration.clips:
+                w.event(regeneration.t_s, "clip", describe_clip(clip))
             w.event(
                 regeneration.t_s,
                 "regenerate",

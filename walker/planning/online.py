@@ -22,11 +22,14 @@ import numpy as np
 from walker.planning import lip
 from walker.planning.config import WalkConfig
 from walker.planning.footsteps import (
+    ClippedStep,
     Footstep,
     Side,
+    StepClip,
     StepLimits,
     WalkParameters,
-    next_footstep,
+    next_footstep_clipped,
+    offset_footstep,
 )
 from walker.planning.pattern import Pattern, StartConstrainedSolver, solve_pattern
 from walker.planning.schedule import build_schedule, sample_schedule
@@ -45,6 +48,7 @@ class Regeneration:
     landed: Footstep | None
     step_offset_xy: np.ndarray
     total_ms: float
+    clips: tuple[StepClip, ...] = ()
 
 
 class OnlinePlanner:
@@ -81,6 +85,10 @@ class OnlinePlanner:
         self.max_steps = max_steps
         self.corrector = corrector
         self.steps_taken = 0
+        # A turn a step could not make is owed to the next one (see next_footstep_clipped).
+        self.yaw_deficit_rad = 0.0
+        self._deficit_after_next = 0.0
+        self._clips: tuple[StepClip, ...] = ()
         self.landed: Side | None = None  # None while standing
         self.closed = True  # feet at stance width, side by side
         self.pattern: Pattern = self._solve(
@@ -130,43 +138,36 @@ class OnlinePlanner:
         else:
             support = self.right if self.first_swing == "left" else self.left
         steps: list[Footstep] = []
+        clips: list[StepClip] = []
         remaining = None if self.max_steps is None else self.max_steps - self.steps_taken
         closed = self.closed
+        deficit = self.yaw_deficit_rad
         for k in range(HORIZON_STEPS):
             go = self._wants_to_walk(command) and (remaining is None or k < remaining)
             if go:
                 assert command is not None
-                step = next_footstep(support, command, self.limits)
+                clipped = next_footstep_clipped(
+                    support, command, self.limits, yaw_deficit_rad=deficit
+                )
             elif closed:
                 break
             else:
-                step = next_footstep(support, WalkParameters(stop=True), self.limits)
+                clipped = next_footstep_clipped(support, WalkParameters(stop=True), self.limits)
                 closed = True
             if k == 0 and step_offset_xy is not None:
-                step = self._offset_within_reach(support, step, step_offset_xy)
-            steps.append(step)
-            support = step
+                offset = offset_footstep(support, clipped.step, step_offset_xy, self.limits)
+                clipped = ClippedStep(offset.step, clipped.clip or offset.clip)
+            deficit = clipped.yaw_deficit_rad
+            if k == 0:
+                self._deficit_after_next = deficit
+                if clipped.clip is not None:
+                    clips.append(clipped.clip)
+            steps.append(clipped.step)
+            support = clipped.step
             if not go:
                 break
+        self._clips = tuple(clips)
         return steps
-
-    def _offset_within_reach(
-        self, support: Footstep, step: Footstep, offset: np.ndarray
-    ) -> Footstep:
-        # Landing position in the support foot's heading frame, clipped to the reach.
-        rel = step.xy + offset - support.xy
-        cs, ss = np.cos(support.yaw_rad), np.sin(support.yaw_rad)
-        fwd = cs * rel[0] + ss * rel[1]
-        lat = -ss * rel[0] + cs * rel[1]
-        sign = 1.0 if step.side == "left" else -1.0
-        fwd = float(np.clip(fwd, self.limits.sx_min_m, self.limits.sx_max_m))
-        lat = sign * float(np.clip(sign * lat, self.limits.sy_min_m, self.limits.sy_max_m))
-        return Footstep(
-            step.side,
-            support.x_m + cs * fwd - ss * lat,
-            support.y_m + ss * fwd + cs * lat,
-            step.yaw_rad,
-        )
 
     def regenerate(
         self,
@@ -197,6 +198,7 @@ class OnlinePlanner:
                 self.right = landed_step
             self.landed = landed_step.side
             self.steps_taken += 1
+            self.yaw_deficit_rad = self._deficit_after_next
             self.closed = (
                 abs(np.hypot(*(self.left.xy - self.right.xy)) - self.limits.stance_width_m) < 1e-9
                 and abs(self.left.yaw_rad - self.right.yaw_rad) < 1e-12
@@ -212,7 +214,7 @@ class OnlinePlanner:
         )
         total_ms = 1e3 * (time.perf_counter() - start)
         offset = np.zeros(2) if step_offset_xy is None else np.asarray(step_offset_xy)
-        return Regeneration(t_s, self.pattern, command, landed_step, offset, total_ms)
+        return Regeneration(t_s, self.pattern, command, landed_step, offset, total_ms, self._clips)
 
     def _solve(
         self,
