@@ -192,7 +192,7 @@ BAD_SCENARIOS: dict[str, tuple[str | None, str | None, tuple[str, ...]]] = {
     "com_height_out_of_reach": (
         STAND_1S + "[walk]\ncom_height_m = 0.9\n",
         "walk.com_height_m",
-        ("allowed [0.6, 0.78] m",),
+        ("allowed [0.6, 0.76] m",),
     ),
     "double_support_longer_than_single": (
         STAND_1S + "[walk]\nsingle_support_s = 0.5\ndouble_support_s = 0.6\n",

@@ -206,7 +206,7 @@ BAD_CASES = {
     "com_height_low": (
         _replace("[walk]", "[walk]\ncom_height_m = 0.3"),
         "walk.com_height_m",
-        "[0.6, 0.78]",
+        "[0.6, 0.76]",
     ),
     "step_height_high": (
         _replace("[walk]", "[walk]\nstep_height_m = 0.3"),

@@ -31,6 +31,7 @@ from walker.control.stabilizer import FootInput, Stabilizer, StabilizerGains, St
 from walker.control.targets import (
     SwingSoleCorrection,
     body_targets,
+    height_offset_m,
     support_phase,
     support_weights,
 )
@@ -122,7 +123,12 @@ class WalkingSimulation:
         self.multibody = MultibodyZmp(
             robot, iterations=self.loop.correction_iterations, stride=self.loop.correction_stride
         )
+        home_pelvis_height_m = self.multibody.pelvis_height_m
         self.multibody.set_com_height(self.walk.z_c_m)
+        # Walking away from the home height: a smooth transition while standing first.
+        self.height_change_m = self.multibody.pelvis_height_m - home_pelvis_height_m
+        if abs(self.height_change_m) < 1e-9:
+            self.height_change_m = 0.0
         self.ik = LoopIk(robot, iterations=self.loop.ik_iterations)
         self.stabilizer = Stabilizer(gains, self.walk.omega)
         self.swing_correction = SwingSoleCorrection(
@@ -220,7 +226,7 @@ class WalkingSimulation:
         regeneration = self._regenerate(t, command)
         pattern = self.planner.pattern
         k = pattern.index(t)
-        now = body_targets(pattern, k, self.multibody)
+        now = body_targets(pattern, k, self.multibody, self._height_offset(t))
         support = support_phase(pattern, k)
         com_ref = self._com_ref_now if self._com_ref_now is not None else sensed.p_world_com
         dcm_error = self.stabilizer.dcm_error(
@@ -247,8 +253,21 @@ class WalkingSimulation:
         self.last_measurement = meas
         return _Sensed(meas, robot.sensor_data(d, COM_SENSOR), robot.sensor_data(d, COM_VEL_SENSOR))
 
+    def _height_offset(self, t_s: float) -> float:
+        return height_offset_m(t_s, self.height_change_m, self.walk.height_transition_s)
+
+    def transitioning(self, t_s: float) -> bool:
+        """Whether the start-up height transition is still under way at ``t_s``."""
+        return self.height_change_m != 0.0 and t_s < self.walk.height_transition_s
+
     def _regenerate(self, t: float, command: WalkParameters | None) -> Regeneration | None:
-        """Stage 2: three future steps at every step cycle, from the newest command."""
+        """Stage 2: three future steps at every step cycle, from the newest command.
+
+        While the start-up height transition runs, the robot stands: the CoM is at rest
+        in the ground plane, so the cart-table model holds whatever z_c(t) does.
+        """
+        if self.transitioning(t):
+            command = None
         if not self.planner.due(t, command):
             return None
         offset = None
@@ -303,8 +322,12 @@ class WalkingSimulation:
         Returns:
             The IK error (m) and the joint references (rad, ``JOINT_NAMES`` order).
         """
+        lead = self.loop.reference_lead_samples
         ahead = body_targets(
-            self.planner.pattern, k + self.loop.reference_lead_samples, self.multibody
+            self.planner.pattern,
+            k + lead,
+            self.multibody,
+            self._height_offset(self.time_s + lead * self.walk.dt_s),
         )
         soles = ahead.soles
         if out is not None:

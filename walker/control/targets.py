@@ -19,6 +19,7 @@ from walker.control.multibody import MultibodyZmp, pelvis_yaw
 from walker.control.records import SupportPhase
 from walker.model import SIDES, RobotModel
 from walker.planning.pattern import Pattern
+from walker.planning.swing import quintic_blend
 
 SWING_CORRECTION_MAX = np.array([0.01, 0.01, 0.005, 0.02, 0.02])
 """Bounds of the swing-sole correction: x, y, z (m), roll, pitch (rad)."""
@@ -41,8 +42,13 @@ class BodyTargets:
     soles: dict[str, np.ndarray]
 
 
-def body_targets(pattern: Pattern, k: int, multibody: MultibodyZmp) -> BodyTargets:
+def body_targets(
+    pattern: Pattern, k: int, multibody: MultibodyZmp, pelvis_height_offset_m: float = 0.0
+) -> BodyTargets:
     """The pelvis and sole targets at sample ``k`` (clamped to the horizon).
+
+    ``pelvis_height_offset_m`` is added to the pelvis height (the start-up transition to
+    a new CoM height, :func:`height_offset_m`).
 
     The pelvis follows the cart: :math:`p_{pelvis} = c - R_z(\\psi)\\, r_{com/pelvis}`
     with the CoM offset :math:`r_{com/pelvis}` held constant (method.md, "From the
@@ -57,10 +63,28 @@ def body_targets(pattern: Pattern, k: int, multibody: MultibodyZmp) -> BodyTarge
         [
             pattern.com[k, 0] - (c * offset[0] - si * offset[1]),
             pattern.com[k, 1] - (si * offset[0] + c * offset[1]),
-            multibody.pelvis_height_m,
+            multibody.pelvis_height_m + pelvis_height_offset_m,
         ]
     )
     return BodyTargets(pelvis, yaw, {"left": s.left_foot[k], "right": s.right_foot[k]})
+
+
+def height_offset_m(t_s: float, change_m: float, duration_s: float) -> float:
+    """Pelvis height relative to the walking height during the start-up transition.
+
+    .. math:: \\Delta z(t) = -\\Delta\\,(1 - h(t / T)), \\qquad h(s) = 10s^3 - 15s^4 + 6s^5,
+
+    so the pelvis leaves the home height and reaches the walking height (``change_m``
+    above home) with zero velocity and acceleration at both ends.
+
+    Args:
+        t_s: Time since the start, s.
+        change_m: Walking pelvis height minus home pelvis height, m.
+        duration_s: Duration T of the transition, s (0: none).
+    """
+    if change_m == 0.0 or t_s >= duration_s:
+        return 0.0
+    return -change_m * (1.0 - float(quintic_blend(np.array(t_s / duration_s))))
 
 
 def support_phase(pattern: Pattern, k: int) -> SupportPhase:

@@ -20,9 +20,10 @@ DEFAULT_GRAVITY_M_S2 = 9.81
 where no model gives one (pure planning, tests)."""
 GENERATORS = ("cart_table", "lip")
 """Pattern generators: the cart-table (ZMP-based) one and the book's 3D-LIP one."""
-COM_HEIGHT_BAND_M = (0.60, 0.78)
-"""Cart heights the HRP-2L-like model's legs reach: below, the knees fold past their
-range; above, the legs stretch straight. Scenarios are held to it (planning alone, as
+COM_HEIGHT_BAND_M = (0.60, 0.76)
+"""Cart heights the HRP-2L-like model walks at: below 0.60 m the knees fold past their
+range; at 0.77 m the swing leg stretches straight (IK error 0.4 m, a fall). Scenarios
+are held to it (planning alone, as
 in the book's example at 0.8 m, is not)."""
 
 
@@ -38,6 +39,10 @@ class WalkConfig:
         step_height_m: Swing-foot clearance at mid-swing.
         com_height_m: Cart height z_c of the cart-table model (the CoM height), or
             ``None`` for the model's home CoM height (resolved by :meth:`for_model`).
+        height_transition_s: When z_c differs from the home CoM height, the robot
+            stands for this long at the start while its CoM moves smoothly (a quintic,
+            zero velocity and acceleration at both ends) from the home height to z_c;
+            commands wait until it is there.
         first_swing: The foot that swings first after standing.
         max_steps: Stop after this many steps (a stop step, then standing); ``None``
             for no limit.
@@ -59,6 +64,7 @@ class WalkConfig:
     initial_double_support_s: float = 1.0
     step_height_m: float = 0.05
     com_height_m: float | None = None
+    height_transition_s: float = 1.0
     first_swing: Side = "left"
     max_steps: int | None = None
     dt_s: float = 0.005
@@ -96,6 +102,7 @@ class WalkConfig:
         )
         if self.max_steps is not None:
             require(self.max_steps >= 0, "max_steps", f"got {self.max_steps}; allowed >= 0")
+        check_range("height_transition_s", self.height_transition_s, 0.0, 5.0, unit="s")
         for name in ("dt_s", "tail_s", "stop_transition_s", "gravity_m_s2"):
             check_range(name, getattr(self, name), 0.0, low_open=True)
         require(

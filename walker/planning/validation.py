@@ -39,7 +39,7 @@ def check_range(
         unit: The unit, for the message (``"s"``, ``"m"``).
 
     Raises:
-        FieldError: ``"got 0.3 m; allowed [0.6, 0.78] m"``.
+        FieldError: ``"got 0.3 m; allowed [0.6, 0.76] m"``.
     """
     lo = "-inf" if low is None else f"{low:g}"
     hi = "inf" if high is None else f"{high:g}"
