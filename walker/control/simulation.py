@@ -17,7 +17,7 @@ Every control period (the walk's ``dt_s``, a whole multiple of the physics step)
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import mujoco
 import numpy as np
@@ -28,7 +28,9 @@ from walker.control.measurement import ZmpMeasurement, ZmpSensors
 from walker.control.multibody import MultibodyZmp
 from walker.control.records import ControlPeriod, EndReason, SolePose, SupportPhase
 from walker.control.stabilizer import FootInput, Stabilizer, StabilizerGains, StabilizerOutput
+from walker.control.step_adjustment import InStepAdjustment
 from walker.control.targets import (
+    BodyTargets,
     SwingSoleCorrection,
     body_targets,
     height_offset_m,
@@ -131,6 +133,7 @@ class WalkingSimulation:
             self.height_change_m = 0.0
         self.ik = LoopIk(robot, iterations=self.loop.ik_iterations)
         self.stabilizer = Stabilizer(gains, self.walk.omega)
+        self.step_adjustment = InStepAdjustment(self.stabilizer, self.limits, self.walk.dt_s)
         self.swing_correction = SwingSoleCorrection(
             robot, self.loop.swing_correction_s, gains.ankle_reach_m
         )
@@ -164,6 +167,7 @@ class WalkingSimulation:
         self.ik.reset(self.data.qpos)
         self.stabilizer.reset()
         self.swing_correction.reset()
+        self.step_adjustment.reset()
         left, right = stance_footsteps(
             x_m=0.0, y_m=0.0, width_m=float(np.ptp(self._sole_positions()[:, 1]))
         )
@@ -171,6 +175,7 @@ class WalkingSimulation:
         self.limits = StepLimits(
             stance_width_m=abs(left.y_m - right.y_m), sole_length_m=length_m, sole_width_m=width_m
         )
+        self.step_adjustment.limits = self.limits
         com_xy = self.data.subtree_com[self.robot.pelvis_body][:2].copy()
         self.planner = OnlinePlanner(
             self.walk,
@@ -183,6 +188,8 @@ class WalkingSimulation:
             corrector=self.multibody.correct_fast,
         )
         self._com_ref_now: np.ndarray | None = None
+        self._sensed: _Sensed | None = None
+        self._restart_reference = False
         self._qpos_hist: list[np.ndarray] = []
         self._com_ref_vel = np.zeros(3)
         self._last_dcm_error = np.zeros(2)
@@ -223,22 +230,30 @@ class WalkingSimulation:
         """
         t = self.time_s
         sensed = self._measure()
+        self._sensed = sensed
         regeneration = self._regenerate(t, command)
         pattern = self.planner.pattern
         k = pattern.index(t)
-        now = body_targets(pattern, k, self.multibody, self._height_offset(t))
         support = support_phase(pattern, k)
         com_ref = self._com_ref_now if self._com_ref_now is not None else sensed.p_world_com
         dcm_error = self.stabilizer.dcm_error(
             sensed.p_world_com, sensed.v_world_com, com_ref, self._com_ref_vel
         )
         self._last_dcm_error = dcm_error
+        if self.gains.enabled and self.gains.step_adjustment:
+            stance = self.planner.left if support is SupportPhase.LEFT else self.planner.right
+            self.step_adjustment.update(t, pattern, k, support, stance, dcm_error)
+        now = self._adjusted(body_targets(pattern, k, self.multibody, self._height_offset(t)), t)
         out = self._stabilize(k, now.soles, support, sensed.measurement, dcm_error)
         zmp_command = out.zmp_command if out is not None else pattern.zmp_planned[k].copy()
         ik_error_m, q_ref = self._solve_ik(k, out)
         if self._com_ref_now is None:
             com_ref = self.ik_com
         self._com_ref_vel = (self.ik_com - com_ref) / self.walk.dt_s
+        if self._restart_reference:
+            # A pattern restarted from the measured state: its first difference is a jump.
+            self._com_ref_vel = sensed.v_world_com.copy()
+            self._restart_reference = False
         self._com_ref_now = self.ik_com
         record = self._record(
             t, sensed, com_ref, k, support, dcm_error, zmp_command, ik_error_m, q_ref, regeneration,
@@ -273,7 +288,23 @@ class WalkingSimulation:
         offset = None
         if self.planner.walking and self.gains.enabled and self.gains.step_adjustment:
             offset = self.stabilizer.step_offset(self._last_dcm_error, self.walk.double_support_s)
-        return self.planner.regenerate(t, command, offset)
+        landed = self.step_adjustment.landed_step(t)
+        measured = None
+        if landed is not None and self._sensed is not None:
+            # The step was moved to absorb a push: plan on from the measured state.
+            measured = (self._sensed.p_world_com, self._sensed.v_world_com)
+            self._restart_reference = True
+        return self.planner.regenerate(t, command, offset, landed=landed, com_state_xy=measured)
+
+    def _adjusted(self, targets: BodyTargets, t_s: float) -> BodyTargets:
+        """The targets with the swing foot on its adjusted path (push recovery), if any."""
+        for side in SIDES:
+            xy = self.step_adjustment.swing_xy(side, t_s)
+            if xy is not None:
+                sole = targets.soles[side].copy()
+                sole[:2] = xy
+                targets = replace(targets, soles={**targets.soles, side: sole})
+        return targets
 
     def _stabilize(
         self,
@@ -329,6 +360,7 @@ class WalkingSimulation:
             self.multibody,
             self._height_offset(self.time_s + lead * self.walk.dt_s),
         )
+        ahead = self._adjusted(ahead, self.time_s + lead * self.walk.dt_s)
         soles = ahead.soles
         if out is not None:
             soles = self.swing_correction.apply(soles, out.height_offsets)

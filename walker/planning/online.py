@@ -174,6 +174,8 @@ class OnlinePlanner:
         t_s: float,
         command: WalkParameters | None,
         step_offset_xy: np.ndarray | None = None,
+        landed: Footstep | None = None,
+        com_state_xy: tuple[np.ndarray, np.ndarray] | None = None,
     ) -> Regeneration:
         """Land the executing step (if any) and plan three new steps from ``t_s``.
 
@@ -181,6 +183,10 @@ class OnlinePlanner:
             t_s: Now; the touchdown time of the executing step when walking.
             command: The newest joystick command (``None``: stand).
             step_offset_xy: Capture-point offset for the next footstep, world frame.
+            landed: Where the executing step was actually sent, when the loop moved it
+                during its swing (push recovery); ``None``: where it was planned.
+            com_state_xy: The measured CoM position and velocity (ground plane) to start
+                the new pattern from, after a push; ``None``: the executing pattern's.
 
         Returns:
             The regeneration record; ``self.pattern`` is the new pattern.
@@ -192,6 +198,8 @@ class OnlinePlanner:
         steps = old.schedule.steps
         if steps and abs(steps[0].t_touchdown_s - t_s) <= 0.5 * self.config.dt_s:
             landed_step = steps[0].step
+            if landed is not None and landed.side == landed_step.side:
+                landed_step = landed
             if landed_step.side == "left":
                 self.left = landed_step
             else:
@@ -209,6 +217,14 @@ class OnlinePlanner:
         com_now = old.com[k]
         com_next = old.com[min(k + 1, len(old.com) - 1)]
         com_before = old.com[k - 1] if k > 0 else old.com_before
+        if com_state_xy is not None:
+            position, velocity = (np.asarray(v, dtype=float)[:2] for v in com_state_xy)
+            dt = self.config.dt_s
+            com_now, com_next, com_before = (
+                position,
+                position + velocity * dt,
+                position - velocity * dt,
+            )
         self.pattern = self._solve(
             t_s, new_steps, com_now, com_next, old.zmp_planned[k], com_before
         )

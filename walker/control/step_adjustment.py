@@ -1,0 +1,177 @@
+"""Push recovery inside the step: the swing foot's landing moved every control period.
+
+Waiting for the next touchdown to move a footstep loses a whole step, in which the DCM
+error grows by :math:`e^{\\omega T}` (method.md, "Push recovery by stepping, inside the
+step"). In single support :class:`InStepAdjustment` therefore, every control period,
+
+1. filters the DCM error :math:`e = \\xi_{meas} - \\xi_{ref}` (time constant
+   ``filter_s``) and starts adjusting once it exceeds the ankles' reach (hysteresis: once
+   started, the step stays adjusted until it lands);
+2. predicts the part of the error the ankles cannot absorb at touchdown,
+   :math:`\\Delta = (|e| - r)\\, e^{\\omega (t_{td} - t)}\\, \\hat e` (clipped to the largest
+   step offset), which is where the landing foot must move to capture it;
+3. makes the moved landing feasible (reach, yaw and sole clearance,
+   :func:`~walker.planning.footsteps.offset_footstep`);
+4. re-plans the swing foot's ground-plane path from its current position, velocity and
+   acceleration to the new landing with a quintic that ends at rest, so the foot never
+   jumps; in the last ``freeze_s`` before touchdown the target is frozen.
+
+At touchdown the planner lands the foot where it was actually sent
+(:meth:`landed_step`), and plans the next steps from there.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from walker.control.records import SupportPhase
+from walker.control.stabilizer import Stabilizer
+from walker.planning.footsteps import Footstep, StepLimits, offset_footstep
+from walker.planning.pattern import Pattern
+
+FREEZE_S = 0.1
+"""No new landing target in the last this many seconds before touchdown, s."""
+FILTER_S = 0.01
+"""Time constant of the DCM error filter, s."""
+
+
+def quintic_to_rest(
+    p0: np.ndarray, v0: np.ndarray, a0: np.ndarray, p1: np.ndarray, duration_s: float
+) -> np.ndarray:
+    """Coefficients of the quintic from (p0, v0, a0) to p1 at rest in ``duration_s``.
+
+    .. math:: p(\\tau) = \\sum_{i=0}^{5} c_i \\tau^i, \\quad p(T) = p_1,\\;
+        \\dot p(T) = \\ddot p(T) = 0
+
+    Args:
+        p0, v0, a0: Position, velocity and acceleration now, shape (D,).
+        p1: Position at the end, shape (D,).
+        duration_s: T, s (> 0).
+
+    Returns:
+        Coefficients c_0 .. c_5, shape (6, D).
+    """
+    T = duration_s
+    d = p1 - p0 - v0 * T - 0.5 * a0 * T * T
+    dv = -v0 - a0 * T
+    da = -a0
+    c3 = (10.0 * d - 4.0 * dv * T + 0.5 * da * T * T) / T**3
+    c4 = (-15.0 * d + 7.0 * dv * T - da * T * T) / T**4
+    c5 = (6.0 * d - 3.0 * dv * T + 0.5 * da * T * T) / T**5
+    return np.stack([p0, v0, 0.5 * a0, c3, c4, c5])
+
+
+def evaluate_quintic(c: np.ndarray, tau_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Position, velocity and acceleration of :func:`quintic_to_rest` at ``tau_s``."""
+    t = tau_s
+    p = c[0] + t * (c[1] + t * (c[2] + t * (c[3] + t * (c[4] + t * c[5]))))
+    v = c[1] + t * (2 * c[2] + t * (3 * c[3] + t * (4 * c[4] + t * 5 * c[5])))
+    a = 2 * c[2] + t * (6 * c[3] + t * (12 * c[4] + t * 20 * c[5]))
+    return p, v, a
+
+
+@dataclass
+class _Override:
+    """The swing path now followed instead of the pattern's, for one step."""
+
+    side: str
+    t_touchdown_s: float
+    t_start_s: float
+    coefficients: np.ndarray  # (6, 2)
+    target: Footstep
+
+
+class InStepAdjustment:
+    """Moves the executing step's landing point to capture the DCM.
+
+    Args:
+        stabilizer: Its gains (``ankle_reach_m``, ``max_step_offset_m``) and
+            :meth:`~walker.control.stabilizer.Stabilizer.step_offset` give the offset.
+        limits: The step's reach and the sole clearance.
+        dt_s: The control period.
+    """
+
+    def __init__(self, stabilizer: Stabilizer, limits: StepLimits, dt_s: float) -> None:
+        self.stabilizer = stabilizer
+        self.limits = limits
+        self.dt_s = dt_s
+        self.reset()
+
+    def reset(self) -> None:
+        """No adjustment, no filtered error."""
+        self._override: _Override | None = None
+        self._error = np.zeros(2)
+        self._step_key: tuple[str, float] | None = None
+        self.max_offset_m = 0.0
+
+    def update(
+        self,
+        t_s: float,
+        pattern: Pattern,
+        k: int,
+        support: SupportPhase,
+        support_foot: Footstep,
+        dcm_error: np.ndarray,
+    ) -> None:
+        """One control period: filter the error and, in single support, re-aim the swing.
+
+        Args:
+            t_s: Now.
+            pattern: The executing pattern; its first step is the one in the air.
+            k: The sample of now in the pattern.
+            support: The planned support phase now.
+            support_foot: The foot on the floor.
+            dcm_error: Measured minus planned DCM, shape (2,), m.
+        """
+        self._error += (dcm_error - self._error) * min(1.0, self.dt_s / FILTER_S)
+        steps = pattern.schedule.steps
+        if support is SupportPhase.DOUBLE or not steps:
+            return
+        step = steps[0]
+        key = (step.step.side, step.t_touchdown_s)
+        if key != self._step_key:  # a new step: no adjustment yet
+            self._step_key = key
+            self._override = None
+        remaining_s = step.t_touchdown_s - t_s
+        if remaining_s <= FREEZE_S:
+            return
+        gains = self.stabilizer.gains
+        if self._override is None and float(np.linalg.norm(self._error)) <= gains.ankle_reach_m:
+            return
+        offset = self.stabilizer.step_offset(self._error, remaining_s)
+        target = offset_footstep(support_foot, step.step, offset, self.limits).step
+        p0, v0, a0 = self._swing_state(t_s, pattern, k, step.step.side)
+        coefficients = quintic_to_rest(p0, v0, a0, target.xy, remaining_s)
+        self._override = _Override(step.step.side, step.t_touchdown_s, t_s, coefficients, target)
+        moved = math.hypot(target.x_m - step.step.x_m, target.y_m - step.step.y_m)
+        self.max_offset_m = max(self.max_offset_m, moved)
+
+    def _swing_state(
+        self, t_s: float, pattern: Pattern, k: int, side: str
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The swing foot's commanded ground-plane position, velocity and acceleration."""
+        if self._override is not None:
+            return evaluate_quintic(self._override.coefficients, t_s - self._override.t_start_s)
+        foot = pattern.sampled.left_foot if side == "left" else pattern.sampled.right_foot
+        n, dt = len(foot), self.dt_s
+        prev, here, after = foot[max(k - 1, 0), :2], foot[k, :2], foot[min(k + 1, n - 1), :2]
+        return here.copy(), (after - prev) / (2.0 * dt), (after - 2.0 * here + prev) / (dt * dt)
+
+    def swing_xy(self, side: str, t_s: float) -> np.ndarray | None:
+        """The adjusted swing position at ``t_s``, or ``None`` when not adjusted."""
+        o = self._override
+        if o is None or o.side != side:
+            return None
+        if t_s >= o.t_touchdown_s:
+            return o.target.xy
+        return evaluate_quintic(o.coefficients, t_s - o.t_start_s)[0]
+
+    def landed_step(self, t_s: float) -> Footstep | None:
+        """Where the executing step was sent, at its touchdown (``None``: as planned)."""
+        o = self._override
+        if o is None or abs(o.t_touchdown_s - t_s) > 0.5 * self.dt_s:
+            return None
+        return o.target
