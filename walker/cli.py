@@ -6,7 +6,9 @@ Subcommands:
   its expectations;
 * ``walker plan SCENARIO``: generate the scenario's walking pattern offline (no
   physics), with the multi-body correction, and report its timings;
-* ``walker report LOG``: recompute a run's metrics (and a figure) from its log.
+* ``walker report LOG``: recompute a run's metrics (and a figure) from its log;
+* ``walker sweep SWEEP``: run a grid or a random campaign of scenarios in parallel
+  (a process pool or Ray) into one Parquet table and a summary.
 
 Exit codes: 0 passed, 1 an expectation failed, the robot fell or the physics diverged,
 2 bad input (one line ``walker: error: <message>`` on stderr; ``--debug`` adds the
@@ -245,6 +247,13 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     return main_bench(args)
 
 
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    _import_mujoco()
+    from walker.frontends.sweep import main_sweep
+
+    return main_sweep(args)
+
+
 # ------------------------------------------------------------------------------ main
 
 
@@ -310,6 +319,27 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--json", action="store_true", help="print one JSON object")
     bench.add_argument("--quick", action="store_true", help="fewer repeats, a 10 s stroll")
     bench.set_defaults(func=_cmd_bench)
+
+    sweep = sub.add_parser(
+        "sweep", parents=[common], help="run many cases of a scenario in parallel",
+        description="Run a sweep file's cases (a grid over scenario values, random joystick "
+        "runs) on a process pool or Ray; write rows.parquet, summary.json and summary.png. "
+        "Exit 0 when every case passed, 1 otherwise, 130 after Ctrl-C (finished rows kept).",
+    )  # fmt: skip
+    sweep.add_argument("sweep", metavar="SWEEP", help="sweep .toml file (scenarios/sweeps/)")
+    sweep.add_argument("--workers", type=int, metavar="N", help="parallel cases (default: cores)")
+    sweep.add_argument("--backend", choices=("process", "ray"), default="process",
+                       help="process pool (default) or Ray tasks")  # fmt: skip
+    sweep.add_argument("--address", metavar="ADDR", help="Ray cluster to join (ray.init address)")
+    sweep.add_argument("--out", metavar="DIR", help="output directory (default logs/sweeps/NAME)")
+    sweep.add_argument("--resume", action="store_true", help="skip the cases already in DIR")
+    sweep.add_argument("--logs", action="store_true", help="keep each case's MCAP in DIR/logs")
+    sweep.add_argument("--limit", type=int, metavar="N", help="run at most N pending cases")
+    sweep.add_argument("--export-case", type=int, metavar="K",
+                       help="write case K as DIR/case-K.toml and run nothing")  # fmt: skip
+    sweep.add_argument("--model", metavar="XML", help=_MODEL_HELP)
+    sweep.add_argument("--json", action="store_true", help="print the summary as JSON")
+    sweep.set_defaults(func=_cmd_sweep)
     return parser
 
 
