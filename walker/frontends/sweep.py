@@ -69,7 +69,7 @@ METRIC_COLUMNS = (
     "case_wall_s",
 )  # fmt: skip
 """Float columns of a row (NaN where a case gave nothing to measure)."""
-TIMING_COLUMNS = ("wall_time_s", "case_wall_s", "log")
+TIMING_COLUMNS = ("wall_time_s", "case_wall_s", "regeneration_ms_median", "log")
 """Columns that differ between two runs of the same case (everything else is equal)."""
 
 

@@ -1,0 +1,204 @@
+"""``walker sweep``: the same rows whatever the workers or backend, errors and resume.
+
+Every sweep here is tiny: ``scenarios/sweeps/smoke.toml`` (4 cases of 2.5 s) or a
+two-case file written by the test.
+"""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from walker.frontends.random_joystick import RandomJoystick, random_commands
+from walker.frontends.sweep import (
+    TIMING_COLUMNS,
+    Sweep,
+    case_seed,
+    load_sweep,
+    push_tolerance,
+    run_sweep,
+)
+from walker.planning.footsteps import StepLimits
+from walker.scenario import load_scenario, parse_scenario
+
+pytestmark = pytest.mark.sim
+
+ROOT = Path(__file__).resolve().parents[2]
+SWEEPS = ROOT / "scenarios" / "sweeps"
+SMOKE = SWEEPS / "smoke.toml"
+
+
+def comparable(out: Path) -> list[dict[str, Any]]:
+    """The Parquet rows without the wall times and log paths (NaN as None)."""
+    import pyarrow.parquet as pq
+
+    rows = pq.read_table(out / "rows.parquet").to_pylist()
+    return [
+        {
+            k: (None if isinstance(v, float) and math.isnan(v) else v)
+            for k, v in r.items()
+            if k not in TIMING_COLUMNS
+        }
+        for r in rows
+    ]
+
+
+@pytest.fixture(scope="module")
+def smoke() -> Sweep:
+    return load_sweep(SMOKE)
+
+
+@pytest.fixture(scope="module")
+def serial(smoke: Sweep, tmp_path_factory: pytest.TempPathFactory) -> list[dict[str, Any]]:
+    out = tmp_path_factory.mktemp("serial")
+    code, summary = run_sweep(smoke, out, workers=1, progress=False)
+    assert code == 0, summary
+    return comparable(out)
+
+
+def test_sweep_cases_and_seeds(smoke: Sweep) -> None:
+    assert len(smoke.cases) == 4
+    assert [c.seed for c in smoke.cases] == [case_seed(7, i) for i in range(4)]
+    first = parse_scenario(smoke.cases[0].text)
+    assert first.stabilizer.enabled and first.seed == smoke.cases[0].seed
+    # push[0].impulse_ns = 2 N s over the base push's 0.1 s, along +x.
+    assert first.pushes[0].force_n == pytest.approx((20.0, 0.0, 0.0))
+    assert first.pushes[0].impulse_ns == pytest.approx(2.0)
+    assert not parse_scenario(smoke.cases[3].text).stabilizer.enabled
+
+
+def test_two_workers_give_the_same_rows(
+    smoke: Sweep, serial: list[dict[str, Any]], tmp_path: Path
+) -> None:
+    code, summary = run_sweep(smoke, tmp_path, workers=2, progress=False)
+    assert code == 0
+    assert comparable(tmp_path) == serial
+    assert len(serial) == 4 and all(r["end_reason"] == "completed" for r in serial)
+    assert summary["push_tolerance"][0]["survived_up_to_ns"] == 4.0
+    assert (tmp_path / "summary.png").stat().st_size > 0
+
+
+def test_ray_backend_gives_the_same_rows(
+    smoke: Sweep, serial: list[dict[str, Any]], tmp_path: Path
+) -> None:
+    pytest.importorskip("ray")
+    code, _ = run_sweep(smoke, tmp_path, workers=2, backend="ray", progress=False)
+    assert code == 0
+    assert comparable(tmp_path) == serial
+
+
+def test_resume_after_an_interruption_gives_the_same_rows(
+    smoke: Sweep, serial: list[dict[str, Any]], tmp_path: Path
+) -> None:
+    # An interrupted sweep keeps the rows it finished: here the first two cases.
+    code, summary = run_sweep(smoke, tmp_path, workers=2, limit=2, progress=False)
+    assert code == 1 and summary["finished"] == 2
+    code, summary = run_sweep(smoke, tmp_path, workers=2, resume=True, progress=False)
+    assert code == 0 and summary["finished"] == 4
+    assert comparable(tmp_path) == serial
+    assert len((tmp_path / "rows.jsonl").read_text().splitlines()) == 4
+
+
+def test_a_raising_case_is_an_error_row(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    sweep_file = tmp_path / "bad_case.toml"
+    forward = (ROOT / "scenarios" / "forward.toml").as_posix()
+    sweep_file.write_text(
+        f'base = "{forward}"\nseed = 3\n[set]\n"duration_s" = 2.0\n'
+        '[[axis]]\nkey = "walk.single_support_s"\nvalues = [0.7, -1.0]\n'
+    )
+    code, summary = run_sweep(load_sweep(sweep_file), tmp_path / "out", workers=2)
+    assert code == 1
+    assert summary["finished"] == 2 and summary["errors"] == 1
+    rows = comparable(tmp_path / "out")
+    assert rows[0]["end_reason"] == "completed" and rows[0]["error"] is None
+    assert rows[1]["end_reason"] == "error" and "walk.single_support_s" in rows[1]["error"]
+    assert "case 1 (seed" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ('base = "../forward.toml"\n[[axis]]\nkey = "walk.single_suport_s"\nvalues = [1]\n',
+         "unknown key"),
+        ('base = "../forward.toml"\n[[axis]]\nkey = "push[0].t_s"\nvalues = [1.0]\n',
+         "push[0].t_s: the base has 0"),
+        ('base = "../missing.toml"\n', "no scenario file"),
+        ("base = [\n", "invalid TOML"),
+    ],
+)  # fmt: skip
+def test_a_bad_sweep_file_exits_2_in_one_line(tmp_path: Path, text: str, message: str) -> None:
+    sweeps = tmp_path / "sweeps"
+    sweeps.mkdir()
+    (tmp_path / "forward.toml").write_text((ROOT / "scenarios" / "forward.toml").read_text())
+    (sweeps / "bad.toml").write_text(text)
+    proc = subprocess.run(
+        [sys.executable, "-m", "walker.cli", "sweep", str(sweeps / "bad.toml"),
+         "--out", str(tmp_path / "out")],
+        capture_output=True, text=True, timeout=120, cwd=tmp_path,
+    )  # fmt: skip
+    assert proc.returncode == 2, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("walker: error:") and message in lines[0]
+
+
+def test_ray_missing_exits_2(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture
+) -> None:
+    from walker.cli import main
+
+    monkeypatch.setitem(sys.modules, "ray", None)  # import ray raises ImportError
+    assert main(["sweep", str(SMOKE), "--backend", "ray"]) == 2
+    assert "pip install -e '.[ray]'" in capsys.readouterr().err
+
+
+def test_export_case_is_a_standalone_scenario(smoke: Sweep, tmp_path: Path) -> None:
+    from walker.cli import main
+
+    assert main(["sweep", str(SMOKE), "--out", str(tmp_path), "--export-case", "3"]) == 0
+    scenario = load_scenario(tmp_path / "case-0003.toml")
+    assert scenario.seed == smoke.cases[3].seed and not scenario.stabilizer.enabled
+
+
+def test_random_joystick_covers_the_envelope_and_repeats() -> None:
+    joystick = RandomJoystick(duration_s=600.0)
+    a = random_commands(joystick, np.random.default_rng(5))
+    assert a == random_commands(joystick, np.random.default_rng(5))
+    assert a != random_commands(joystick, np.random.default_rng(6))
+    limits = StepLimits()
+    moves = [e.params for e in a if not e.params.stop]
+    assert 0 < len(a) - len(moves) < len(a) / 4
+    assert min(p.sx_m for p in moves) < limits.sx_min_m + 0.05
+    assert max(p.sx_m for p in moves) > limits.sx_max_m - 0.05
+    assert max(abs(p.stheta_rad) for p in moves) > limits.stheta_max_rad - 0.1
+    assert all(0.8 - 1e-9 <= b.t_s - e.t_s <= 2.4 + 1e-9 for e, b in zip(a, a[1:], strict=False))
+
+
+def test_shipped_sweeps_load() -> None:
+    table = load_sweep(SWEEPS / "push_table.toml")
+    assert len(table.cases) == 36 * 4 * 2
+    push = parse_scenario(table.cases[-1].text).pushes[0]  # 270 deg, open loop, 80 N s
+    assert push.force_n == pytest.approx((0.0, -800.0, 0.0), abs=1e-6)
+    campaign = load_sweep(SWEEPS / "random_joystick.toml")
+    assert len(campaign.cases) == 100
+    scenario = parse_scenario(campaign.cases[99].text)
+    assert scenario.duration_s == 30.0 and len(scenario.commands) > 10
+
+
+def test_push_tolerance_is_the_first_failure_minus_one_step(smoke: Sweep) -> None:
+    # Survival is not monotone near the limit: 2 fell, 4 survived -> survived up to none.
+    rows = [
+        {"case": 0, "end_reason": "completed", "fell": False},
+        {"case": 1, "end_reason": "completed", "fell": False},
+        {"case": 2, "end_reason": "fall", "fell": True},
+        {"case": 3, "end_reason": "completed", "fell": False},
+    ]
+    by_loop = {t["stabilizer.enabled"]: t for t in push_tolerance(rows, smoke)}
+    assert by_loop[True]["survived_up_to_ns"] == 4.0
+    assert by_loop[False]["survived_up_to_ns"] is None
+    assert by_loop[False]["first_failure_ns"] == 2.0
