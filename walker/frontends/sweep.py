@@ -844,9 +844,10 @@ def _summary_text(s: dict[str, Any]) -> str:
         skip = ("axis", "survived_up_to_ns", "first_failure_ns", "complete")
         group = ", ".join(f"{k}={v}" for k, v in t.items() if k not in skip)
         up_to = t["survived_up_to_ns"]
-        lines.append(f"  {group or 'all'}: survived every push up to "
-                     f"{'none' if up_to is None else f'{up_to:g}'} N s"
-                     f"{'' if t['complete'] else ' (incomplete)'}")  # fmt: skip
+        survived = "no push" if up_to is None else f"every push up to {up_to:g} N s"
+        lines.append(
+            f"  {group or 'all'}: survived {survived}{'' if t['complete'] else ' (incomplete)'}"
+        )
     r = s.get("random_joystick")
     if r:
         per_hour = r["falls_per_run_hour"]
