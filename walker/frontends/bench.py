@@ -10,6 +10,8 @@ invocation:
 ``regeneration_ms``                a full three-step regeneration with the multi-body
                                    correction, as the control loop runs it (with its
                                    breakdown), against the seed's 140 ms
+``lip_regeneration_ms``            the same walk's three-step regenerations by the
+                                   book's LIP generator (uncorrected), beside it
 ``closed_loop_rtf``                ``scenarios/forward.toml`` through ``run_scenario``,
                                    logging on: simulated seconds per wall second
 ``physics_only_rtf``               the same simulated time of ``mj_step`` alone, the
@@ -27,6 +29,7 @@ invocation:
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import datetime
 import json
 import math
@@ -52,7 +55,7 @@ from walker.control.multibody import MultibodyZmp
 from walker.control.records import ControlPeriod, EpisodeEnd
 from walker.control.simulation import SETTLE_S, LoopSettings
 from walker.errors import EXIT_OK, WalkerError
-from walker.frontends.plan import home_stance, offline_regenerations
+from walker.frontends.plan import generation_ms, home_stance, offline_regenerations
 from walker.frontends.run import episode_for, run_scenario, simulation_for
 from walker.model import RobotModel
 from walker.planning import cart_table
@@ -248,6 +251,32 @@ def bench_regeneration(
         count=len(totals),
         first_walking=first_walking,
     )
+
+
+def bench_lip_regeneration(robot: RobotModel, scenario: Scenario, walks: int) -> tuple[float, int]:
+    """Median wall time of a three-step regeneration by the book's LIP generator, ms.
+
+    The same walk as :func:`bench_regeneration` with ``walk.generator = "lip"`` (no
+    corrector: the book's generator is uncorrected); only the LIP's own patterns are
+    timed (:func:`walker.frontends.plan.generation_ms`), after one untimed walk.
+
+    Returns:
+        ``(median_ms, count)``.
+    """
+    config = dataclasses.replace(scenario.walk, generator="lip").for_model(
+        robot.home_com_height_m, -float(robot.model.opt.gravity[2])
+    )
+    left, right, com_xy = home_stance(robot)
+    limits = StepLimits(stance_width_m=float(np.linalg.norm(left.xy - right.xy)))
+    times: list[float] = []
+    for walk in range(walks + 1):
+        planner = OnlinePlanner(
+            config, limits, left, right, com_xy, config.first_swing, config.max_steps
+        )
+        timed = generation_ms(offline_regenerations(scenario, planner), "lip")
+        if walk > 0:
+            times += timed
+    return _median(times), len(times)
 
 
 def bench_cart_table_3steps(pattern: Pattern, config: WalkConfig, repeats: int) -> float:
@@ -569,6 +598,7 @@ def run_bench(quick: bool = False) -> dict[str, Any]:
 
     _progress("regeneration")
     regen = bench_regeneration(robot, forward, settings.regeneration_walks)
+    lip_ms, lip_count = bench_lip_regeneration(robot, forward, settings.regeneration_walks)
     _progress("cart-table solve")
     cart_us = bench_cart_table_3steps(regen.first_walking, config, settings.cart_table_repeats)
     exponent, scaling_us = bench_cart_table_scaling(config, settings.scaling_repeats)
@@ -606,6 +636,8 @@ def run_bench(quick: bool = False) -> dict[str, Any]:
         "regeneration_count": regen.count,
         "seed_regeneration_ms": SEED_REGENERATION_MS,
         "regeneration_vs_seed": regen.regeneration_ms / SEED_REGENERATION_MS,
+        "lip_regeneration_ms": lip_ms,
+        "lip_regeneration_count": lip_count,
         "closed_loop_rtf": loop.closed_loop_rtf,
         "closed_loop_unlogged_rtf": loop.closed_loop_unlogged_rtf,
         "physics_only_rtf": loop.physics_only_rtf,
@@ -641,7 +673,7 @@ def format_table(result: dict[str, Any]) -> str:
     rows = [("figure", "value", "target", "")]
     names = [
         "cart_table_3steps_us", "cart_table_scaling_exponent", "regeneration_ms",
-        "regeneration_vs_seed", "closed_loop_rtf", "closed_loop_unlogged_rtf",
+        "regeneration_vs_seed", "lip_regeneration_ms", "closed_loop_rtf", "closed_loop_unlogged_rtf",
         "physics_only_rtf", "overhead_ratio", "env_steps_per_s", "humanoid_steps_per_s",
         "env_vs_humanoid_ratio", "peak_rss_mb", "log_bytes_per_sim_s",
     ]  # fmt: skip
