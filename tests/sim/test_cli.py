@@ -110,6 +110,36 @@ def test_plan_json_and_correction(tmp_path: Path) -> None:
     assert (tmp_path / "plan.png").read_bytes()[:4] == b"\x89PNG"
 
 
+def test_plan_both_generators(tmp_path: Path) -> None:
+    png = tmp_path / "both.png"
+    proc = walker_cli("plan", str(FORWARD), "--generator", "both", "--json", "--plot", str(png))
+    assert proc.returncode == 0, proc.stderr
+    out = json.loads(proc.stdout)
+    lip, cart = out["generators"]["lip"], out["generators"]["cart_table"]
+    for g in (lip, cart):
+        for key in ("before_rms_mm", "before_max_mm"):
+            assert math.isfinite(g["zmp_error"][key]) and g["zmp_error"][key] > 0
+        assert math.isfinite(g["generation_ms"]) and g["generation_ms"] > 0
+        assert g["steps"] == 11
+    assert math.isfinite(cart["zmp_error"]["after_rms_mm"])
+    assert lip["zmp_error"]["after_rms_mm"] is None  # the book's generator is uncorrected
+    # Uncorrected, the pendulum's ZMP is far from the multi-body one; corrected, the
+    # cart-table's is not.
+    assert lip["zmp_error"]["before_rms_mm"] > CORRECTION_RATIO * cart["zmp_error"]["after_rms_mm"]
+    assert lip["zmp_error"]["before_max_mm"] > cart["zmp_error"]["after_max_mm"]
+    assert lip["modification_max_mm"] > 0 and cart["modification_max_mm"] == 0
+    assert 0 <= lip["modification_median_mm"] <= lip["modification_max_mm"]
+    assert out["evaluation_com_height_m"] == out["com_height_m"]
+    assert png.read_bytes()[:4] == b"\x89PNG"
+
+
+def test_plan_book_parameters_report_the_reach() -> None:
+    proc = walker_cli("plan", str(FORWARD), "--generator", "lip", "--book")
+    assert proc.returncode == 0, proc.stderr
+    assert "z_c = 0.800 m" in proc.stdout
+    assert "the legs do not reach" in proc.stdout
+
+
 def test_bad_scenario_is_one_line(tmp_path: Path) -> None:
     path = tmp_path / "typo.toml"
     path.write_text('name = "x"\ndescription = "x"\nduration_s = 1.0\nduraton = 2\n')

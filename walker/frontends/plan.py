@@ -297,7 +297,9 @@ def generation_ms(regenerations: Iterable[Regeneration], generator: str) -> list
     ]
 
 
-def _uncorrected_patterns(scenario: Scenario, config: WalkConfig, robot: RobotModel) -> list[Pattern]:
+def _uncorrected_patterns(
+    scenario: Scenario, config: WalkConfig, robot: RobotModel
+) -> list[Pattern]:
     left, right, com_xy = home_stance(robot)
     limits = StepLimits(stance_width_m=float(np.linalg.norm(left.xy - right.xy)))
     planner = OnlinePlanner(
@@ -380,17 +382,18 @@ def plan_scenario(
         previous = regeneration.pattern
 
     samples = _stitch(parts, multibody, dt, end_index)
+    landed = [(r.t_s, r.landed) for r, _ in parts if r.landed is not None]
     footsteps = tuple(
         {
-            "side": r.landed.side,
-            "x": r.landed.x_m,
-            "y": r.landed.y_m,
-            "yaw": r.landed.yaw_rad,
-            "t_touchdown": r.t_s,
-            "planned_x": r.landed.x_m - mod[0],
-            "planned_y": r.landed.y_m - mod[1],
+            "side": step.side,
+            "x": step.x_m,
+            "y": step.y_m,
+            "yaw": step.yaw_rad,
+            "t_touchdown": t_s,
+            "planned_x": step.x_m - mod[0],
+            "planned_y": step.y_m - mod[1],
         }
-        for (r, _), mod in zip([p for p in parts if p[0].landed is not None], modifications, strict=True)
+        for (t_s, step), mod in zip(landed, modifications, strict=True)
     )
     mod_mm = [1e3 * math.hypot(*m) for m in modifications]
     full = [r for r, _ in parts if len(r.pattern.schedule.steps) == 3]
@@ -432,12 +435,9 @@ def plan_scenario(
         generator=config.generator,
         book=book,
         evaluation_com_height_m=height,
-        zmp_error=walk_zmp_error(
-            samples, config.generator != "lip", config.z_c_m, height, dt
-        ),
-        leg_extension_mm=1e3 * max(
-            leg_extension_m(multibody, p) for r, before in parts for p in (r.pattern, before)
-        ),
+        zmp_error=walk_zmp_error(samples, config.generator != "lip", config.z_c_m, height, dt),
+        leg_extension_mm=1e3
+        * max(leg_extension_m(multibody, p) for r, before in parts for p in (r.pattern, before)),
         modification_max_mm=max(mod_mm, default=0.0),
         modification_median_mm=median(mod_mm) if mod_mm else 0.0,
         generation_ms=median(generation_ms([r for r, _ in parts], config.generator)),
@@ -515,7 +515,9 @@ def plan_generators(
         configs = [plan_config(scenario, robot, g, book) for g in generators]
         height = evaluation_height(scenario, robot, configs)
     return {
-        g: plan_scenario(scenario, robot=robot, generator=g, book=book, evaluation_com_height_m=height)
+        g: plan_scenario(
+            scenario, robot=robot, generator=g, book=book, evaluation_com_height_m=height
+        )
         for g in generators
     }
 
