@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from walker.control.stabilizer import Stabilizer, StabilizerGains
+from walker.control.stabilizer import FootInput, Stabilizer, StabilizerGains
 from walker.errors import ConfigError
 from walker.planning.geometry import project_into_polygon, signed_distance_inside
 
@@ -120,3 +120,139 @@ def test_zmp_command_is_dcm_feedback_when_inside() -> None:
     out = stabilizer.update(0.005, np.array([0.0, 0.02]), error, SQUARE, feet={}, zmp_measured=None)
     assert out.zmp_command == pytest.approx([0.025, 0.01], abs=POSITION_TOLERANCE_M)
     assert out.dcm_error == pytest.approx(error)
+
+
+# ---------------------------------------------------------------- feedback signs
+# Each feedback path must move its output in the correcting direction: a sign slip in
+# any of them leaves the exact-value tests above for the other paths green.
+DT_S = 0.005
+FZ_N = 500.0
+
+
+def _foot(cop: tuple[float, float], yaw_rad: float = 0.0, fz_n: float = FZ_N) -> FootInput:
+    return FootInput(True, fz_n, np.array(cop), yaw_rad)
+
+
+@pytest.mark.parametrize("axis", [0, 1])
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_dcm_feedback_moves_the_zmp_command_towards_the_dcm_error(axis: int, sign: float) -> None:
+    stabilizer = Stabilizer(StabilizerGains(ankle_damping=False), OMEGA)
+    error = np.zeros(2)
+    error[axis] = sign * 0.01
+    planned = np.zeros(2)
+    out = stabilizer.update(DT_S, planned, error, SQUARE, feet={}, zmp_measured=None)
+    assert np.sign(out.zmp_command[axis] - planned[axis]) == sign
+    assert out.zmp_command[1 - axis] == pytest.approx(planned[1 - axis])
+
+
+def _ankle_offsets(target_ahead_world: tuple[float, float], yaw_rad: float = 0.0) -> np.ndarray:
+    """Left ankle (pitch, roll) after one period with the commanded ZMP off the CoP."""
+    stabilizer = Stabilizer(StabilizerGains(force_difference=False), OMEGA)
+    planned = np.array(target_ahead_world)  # no DCM error: p_cmd = the planned ZMP
+    feet = {"left": _foot((0.0, 0.0), yaw_rad)}
+    out = stabilizer.update(DT_S, planned, np.zeros(2), SQUARE, feet, zmp_measured=np.zeros(2))
+    return out.ankle_offsets["left"]
+
+
+def test_ankle_damping_pitches_the_toe_down_when_the_cop_target_is_ahead() -> None:
+    # Docstring: a positive ankle pitch pushes the toe down (CoP forward).
+    pitch, roll = _ankle_offsets((0.02, 0.0))
+    assert pitch > 0.0
+    assert roll == pytest.approx(0.0, abs=1e-15)
+    pitch_back, _ = _ankle_offsets((-0.02, 0.0))
+    assert pitch_back < 0.0
+
+
+def test_ankle_damping_rolls_towards_a_lateral_cop_target() -> None:
+    # Docstring: a positive ankle roll lifts the +y edge (CoP to -y); a target to +y
+    # needs a negative roll.
+    pitch, roll = _ankle_offsets((0.0, 0.02))
+    assert roll < 0.0
+    assert pitch == pytest.approx(0.0, abs=1e-15)
+    _, roll_right = _ankle_offsets((0.0, -0.02))
+    assert roll_right > 0.0
+
+
+def test_ankle_damping_resolves_the_cop_error_in_the_sole_frame() -> None:
+    # A sole turned 90 deg left: a world +y target is ahead of its toe (pitch, no roll).
+    pitch, roll = _ankle_offsets((0.0, 0.02), yaw_rad=math.pi / 2.0)
+    assert pitch > 0.0
+    assert roll == pytest.approx(0.0, abs=1e-12)
+
+
+def test_ankle_damping_off_leaves_the_offsets_at_zero() -> None:
+    stabilizer = Stabilizer(StabilizerGains(ankle_damping=False), OMEGA)
+    feet = {"left": _foot((0.0, 0.0))}
+    out = stabilizer.update(
+        DT_S, np.array([0.02, 0.02]), np.zeros(2), SQUARE, feet, zmp_measured=np.zeros(2)
+    )
+    assert np.all(out.ankle_offsets["left"] == 0.0)
+
+
+@pytest.mark.parametrize(("heavy", "light"), [("left", "right"), ("right", "left")])
+def test_foot_force_difference_raises_the_foot_that_carries_more_than_planned(
+    heavy: str, light: str
+) -> None:
+    stabilizer = Stabilizer(StabilizerGains(ankle_damping=False), OMEGA)
+    feet = {heavy: _foot((0.0, 0.0), fz_n=400.0), light: _foot((0.0, 0.0), fz_n=100.0)}
+    planned = {"left": 250.0, "right": 250.0}
+    out = stabilizer.update(DT_S, np.zeros(2), np.zeros(2), SQUARE, feet, np.zeros(2), planned)
+    assert out.height_offsets[heavy] > 0.0
+    assert out.height_offsets[light] == 0.0  # no foot is lowered below its plan
+    # 300 N more than planned for one period: dz = 300 / D_z * dt.
+    expected = 300.0 / StabilizerGains().force_damping_ns_m * DT_S
+    assert out.height_offsets[heavy] == pytest.approx(expected, rel=1e-12)
+
+
+def test_foot_force_difference_is_idle_when_the_forces_are_as_planned() -> None:
+    stabilizer = Stabilizer(StabilizerGains(ankle_damping=False), OMEGA)
+    feet = {"left": _foot((0.0, 0.0), fz_n=300.0), "right": _foot((0.0, 0.0), fz_n=200.0)}
+    planned = {"left": 300.0, "right": 200.0}
+    out = stabilizer.update(DT_S, np.zeros(2), np.zeros(2), SQUARE, feet, np.zeros(2), planned)
+    assert out.height_offsets == {"left": 0.0, "right": 0.0}
+
+
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_step_offset_follows_the_dcm_error_beyond_the_reach(sign: float) -> None:
+    gains = StabilizerGains()
+    stabilizer = Stabilizer(gains, OMEGA)
+    beyond = np.array([0.0, sign * (gains.ankle_reach_m + 0.02)])
+    offset = stabilizer.step_offset(beyond, 0.3)
+    assert np.sign(offset[1]) == sign
+    assert offset[0] == pytest.approx(0.0, abs=1e-15)
+    within = np.array([0.0, sign * 0.9 * gains.ankle_reach_m])
+    assert np.all(stabilizer.step_offset(within, 0.3) == 0.0)
+    assert np.all(Stabilizer(StabilizerGains(enabled=False), OMEGA).step_offset(beyond, 0.3) == 0)
+
+
+@pytest.mark.sim
+@pytest.mark.parametrize("dz_m", [0.004, -0.004])
+def test_swing_sole_correction_lifts_a_sole_below_its_target(robot, dz_m: float) -> None:
+    """The airborne sole below (above) its target gets a positive (negative) z correction."""
+    from types import SimpleNamespace
+
+    import mujoco
+
+    from walker.control.records import SupportPhase
+    from walker.control.targets import SwingSoleCorrection
+
+    data = mujoco.MjData(robot.model)
+    robot.reset_home(data)
+    mujoco.mj_forward(robot.model, data)
+    soles = {}
+    for side in ("left", "right"):
+        site = robot.sole_site[side]
+        R = data.site_xmat[site].reshape(3, 3)
+        yaw = math.atan2(R[1, 0], R[0, 0])
+        soles[side] = np.array([*data.site_xpos[site], yaw])
+    soles["right"][2] += dz_m  # the target is dz above the measured right sole
+    airborne = SimpleNamespace(feet={s: SimpleNamespace(in_contact=False) for s in soles})
+    correction = SwingSoleCorrection(robot, time_constant_s=0.1, ankle_reach_m=0.025)
+    correction.update(DT_S, SupportPhase.LEFT, soles, airborne, np.zeros(2), data)
+    assert np.sign(correction.correction["right"][2]) == np.sign(dz_m)
+    assert correction.correction["right"][2] == pytest.approx(dz_m * DT_S / 0.1, rel=1e-6)
+    assert np.all(correction.correction["left"] == 0.0)  # the support sole: none
+    # Pushed (DCM error beyond the reach): suspended, and the correction decays.
+    before = abs(correction.correction["right"][2])
+    correction.update(DT_S, SupportPhase.LEFT, soles, airborne, np.array([0.05, 0.0]), data)
+    assert abs(correction.correction["right"][2]) < before
