@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 SCENARIO ?= scenarios/forward.toml
 
-.PHONY: run test lint soak bench clean
+.PHONY: run test lint soak bench clean baselines mutate
 
 $(BIN)/walker: pyproject.toml
 	test -d $(VENV) || $(PYTHON) -m venv $(VENV)
@@ -30,3 +30,13 @@ bench: $(BIN)/walker
 
 clean:
 	rm -rf $(VENV) build *.egg-info
+
+# Rerun every scenario, stabilizer on and off, and rewrite tests/baselines/baselines.json
+# (about a minute); review `git diff` and commit it.
+baselines: $(BIN)/walker
+	MUJOCO_GL=egl $(BIN)/python -m tests.baselines --update
+
+# Targeted single-line mutations of the controller (tests/mutations.py), each against a
+# focused test selection in a temporary copy of the tree; prints the kill ratio. Not CI.
+mutate: $(BIN)/walker
+	MUJOCO_GL=egl $(BIN)/python -m tests.mutations
