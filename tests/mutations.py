@@ -1,0 +1,212 @@
+"""``python -m tests.mutations [NAME ...]`` (``make mutate``): do the tests catch real bugs?
+
+Each :class:`Mutation` is one single-line slip a person could make in the controller
+(a sign, a unit, a gain, a switch). For each, the tree is copied to a temporary folder
+(never mutated in place), the one line is changed there, and a focused test selection
+(:data:`SELECTION`: the unit tests and a few short simulations, well under a minute) runs
+on the copy. A failing selection *kills* the mutant; a passing one lets it *survive*,
+which names a regression the suite would miss. The kill ratio is printed at the end.
+
+Not part of CI: it takes a few minutes. Add a mutation when a bug slipped past the tests;
+the fragment must occur exactly once in its file.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+TIMEOUT_S = 180.0
+
+SELECTION = (
+    "tests/unit",
+    "tests/sim/test_baselines.py::test_run_stays_within_its_baseline[forward-on]",
+    "tests/sim/test_baselines.py::test_run_stays_within_its_baseline[forward-off]",
+    "tests/sim/test_baselines.py::test_run_stays_within_its_baseline[push_lateral-on]",
+    "tests/sim/test_baselines.py::test_run_stays_within_its_baseline[push_forward-on]",
+    "tests/sim/test_baselines.py::test_run_stays_within_its_baseline[turn-on]",
+    "tests/sim/test_scenarios.py::test_closed_loop_beats_open_loop_by_a_margin[forward]",
+    "tests/sim/test_scenarios.py::test_a_tip_over_is_caught_by_the_tilt_check",
+)
+
+
+@dataclass(frozen=True)
+class Mutation:
+    """One single-line mutation: in ``path``, ``original`` becomes ``replacement``."""
+
+    name: str
+    path: str
+    original: str
+    replacement: str
+    description: str
+
+
+STAB = "walker/control/stabilizer.py"
+SIM = "walker/control/simulation.py"
+MUTATIONS = (
+    Mutation(
+        "dcm_feedback_sign", STAB,
+        "p_cmd = zmp_planned + g.dcm_gain * dcm_error",
+        "p_cmd = zmp_planned - g.dcm_gain * dcm_error",
+        "DCM feedback pushes the ZMP command away from the DCM error",
+    ),
+    Mutation(
+        "dcm_error_velocity_units", STAB,
+        "(vel_meas[:2] - vel_ref[:2]) / self.omega",
+        "(vel_meas[:2] - vel_ref[:2]) * self.omega",
+        "DCM error multiplies the velocity error by omega instead of dividing",
+    ),
+    Mutation(
+        "ankle_damping_sign", STAB,
+        "np.array([fz * err_x, -fz * err_y]) / g.damping_nms",
+        "np.array([-fz * err_x, fz * err_y]) / g.damping_nms",
+        "ankle damping drives both ankle offsets the wrong way",
+    ),
+    Mutation(
+        "ankle_roll_sign", STAB,
+        "np.array([fz * err_x, -fz * err_y]) / g.damping_nms",
+        "np.array([fz * err_x, fz * err_y]) / g.damping_nms",
+        "ankle damping: roll only has the wrong sign",
+    ),
+    Mutation(
+        "force_difference_sign", STAB,
+        "dz_rate += (measured - desired) / g.force_damping_ns_m",
+        "dz_rate -= (measured - desired) / g.force_damping_ns_m",
+        "foot force difference raises the foot that carries less than planned",
+    ),
+    Mutation(
+        "step_offset_sign", STAB,
+        "return dcm_error / norm * min(excess, g.max_step_offset_m)",
+        "return -dcm_error / norm * min(excess, g.max_step_offset_m)",
+        "capture-point step adjustment steps against the DCM error",
+    ),
+    Mutation(
+        "fall_tilt_units", SIM,
+        "fall_tilt_rad: float = math.radians(40.0)",
+        "fall_tilt_rad: float = 40.0",
+        "fall tilt threshold in degrees where radians are meant (never trips)",
+    ),
+    Mutation(
+        "reference_lead", SIM,
+        "reference_lead_samples: int = 4",
+        "reference_lead_samples: int = 1",
+        "servo references lead the pattern by 1 sample instead of 4",
+    ),
+    Mutation(
+        "multibody_correction_off", SIM,
+        "corrector=self.multibody.correct_fast,",
+        "corrector=None,",
+        "the planner no longer corrects the pattern with the multi-body ZMP",
+    ),
+    Mutation(
+        "swing_sole_sign", "walker/control/targets.py",
+        "error[:3] = soles[side][:3] - data.site_xpos[site]",
+        "error[:3] = data.site_xpos[site] - soles[side][:3]",
+        "swing-sole correction integrates the measured-minus-target error",
+    ),
+    Mutation(
+        "zmp_combination_unweighted", "walker/control/measurement.py",
+        "return (weights[:, None] * points).sum(axis=0) / weights.sum()",
+        "return points.mean(axis=0)",
+        "total ZMP is the plain mean of the feet's CoPs, not force-weighted",
+    ),
+    Mutation(
+        "ft_zmp_torque_sign", "walker/control/measurement.py",
+        "px = p_world_ankle[0] + (-torque[1] - force[0] * d) / fz",
+        "px = p_world_ankle[0] + (torque[1] - force[0] * d) / fz",
+        "F/T ZMP x takes the ankle pitch torque with the wrong sign",
+    ),
+    Mutation(
+        "cart_table_row", "walker/planning/cart_table.py",
+        "return a, 1.0 - 2.0 * a",
+        "return a, 1.0 - a",
+        "cart-table matrix diagonal loses one of its two -a terms",
+    ),
+)  # fmt: skip
+
+
+def _copy_tree(dest: Path) -> None:
+    ignore = shutil.ignore_patterns(".git", ".venv", "logs", "__pycache__", "*.mcap", "*.mp4")
+    shutil.copytree(ROOT, dest, ignore=ignore, dirs_exist_ok=True)
+
+
+def _apply(tree: Path, mutation: Mutation) -> None:
+    path = tree / mutation.path
+    text = path.read_text()
+    count = text.count(mutation.original)
+    if count != 1:
+        raise SystemExit(f"{mutation.name}: fragment found {count} times in {mutation.path}")
+    path.write_text(text.replace(mutation.original, mutation.replacement))
+
+
+def _run_selection(tree: Path) -> tuple[bool, float, str]:
+    """Run the selection on a tree; (passed, wall seconds, last output line)."""
+    env = {**os.environ, "PYTHONPATH": str(tree), "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
+    check = subprocess.run(
+        [sys.executable, "-c", "import walker; print(walker.__file__)"],
+        cwd=tree, env=env, capture_output=True, text=True, check=True,
+    )  # fmt: skip
+    if not check.stdout.strip().startswith(str(tree)):
+        raise SystemExit(f"walker imports from {check.stdout.strip()}, not from {tree}")
+    cmd = [sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", *SELECTION]
+    start = time.perf_counter()
+    try:
+        proc = subprocess.run(
+            cmd, cwd=tree, env=env, capture_output=True, text=True, timeout=TIMEOUT_S
+        )
+    except subprocess.TimeoutExpired:
+        return False, time.perf_counter() - start, f"timeout after {TIMEOUT_S:.0f} s"
+    lines = [ln for ln in proc.stdout.splitlines() if ln.strip()]
+    failed = [ln for ln in lines if ln.startswith("FAILED") or ln.startswith("ERROR")]
+    summary = (failed[0] if failed else "") + " | " + (lines[-1] if lines else proc.stderr[-200:])
+    return proc.returncode == 0, time.perf_counter() - start, summary
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m tests.mutations")
+    parser.add_argument("names", nargs="*", help="mutations to run (default: all)")
+    parser.add_argument("--list", action="store_true", help="list the mutations and exit")
+    parser.add_argument("--no-control", action="store_true", help="skip the unmutated run")
+    args = parser.parse_args(argv)
+    chosen = [m for m in MUTATIONS if not args.names or m.name in args.names]
+    if args.list or not chosen:
+        for m in MUTATIONS:
+            print(f"{m.name:28s} {m.path}: {m.description}")
+        return 0
+    with tempfile.TemporaryDirectory(prefix="walker-mutate-") as tmp:
+        pristine = Path(tmp) / "pristine"
+        _copy_tree(pristine)
+        if not args.no_control:
+            ok, wall, summary = _run_selection(pristine)
+            print(f"{'(unmutated)':28s} {'passes' if ok else 'FAILS'} {wall:5.1f} s {summary}")
+            if not ok:
+                print("the selection fails without a mutation: fix that first")
+                return 2
+        killed = []
+        for i, mutation in enumerate(chosen):
+            tree = Path(tmp) / f"m{i}"
+            shutil.copytree(pristine, tree)
+            _apply(tree, mutation)
+            ok, wall, summary = _run_selection(tree)
+            shutil.rmtree(tree)
+            status = "SURVIVED" if ok else "killed"
+            killed.append(not ok)
+            print(f"{mutation.name:28s} {status:8s} {wall:5.1f} s {summary}", flush=True)
+    n = sum(killed)
+    print(f"kill ratio: {n}/{len(killed)} = {n / len(killed):.0%}")
+    survivors = [m.name for m, k in zip(chosen, killed, strict=True) if not k]
+    if survivors:
+        print("survived: " + ", ".join(survivors))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
