@@ -133,9 +133,14 @@ MUTATIONS = (
 )  # fmt: skip
 
 
+def _ignore(folder: str, names: list[str]) -> set[str]:
+    """Leave out the run outputs, caches and VCS data (``logs`` only at the top)."""
+    top = {".git", ".venv", "logs", "build"} if Path(folder) == ROOT else set()
+    return {n for n in names if n in top or n == "__pycache__" or n.endswith((".mcap", ".mp4"))}
+
+
 def _copy_tree(dest: Path) -> None:
-    ignore = shutil.ignore_patterns(".git", ".venv", "logs", "__pycache__", "*.mcap", "*.mp4")
-    shutil.copytree(ROOT, dest, ignore=ignore, dirs_exist_ok=True)
+    shutil.copytree(ROOT, dest, ignore=_ignore, dirs_exist_ok=True)
 
 
 def _apply(tree: Path, mutation: Mutation) -> None:
@@ -147,8 +152,8 @@ def _apply(tree: Path, mutation: Mutation) -> None:
     path.write_text(text.replace(mutation.original, mutation.replacement))
 
 
-def _run_selection(tree: Path) -> tuple[bool, float, str]:
-    """Run the selection on a tree; (passed, wall seconds, last output line)."""
+def _run_selection(tree: Path, selection: tuple[str, ...]) -> tuple[bool, float, str]:
+    """Run a test selection on a tree; (passed, wall seconds, the first failure)."""
     env = {**os.environ, "PYTHONPATH": str(tree), "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
     check = subprocess.run(
         [sys.executable, "-c", "import walker; print(walker.__file__)"],
@@ -156,7 +161,7 @@ def _run_selection(tree: Path) -> tuple[bool, float, str]:
     )  # fmt: skip
     if not check.stdout.strip().startswith(str(tree)):
         raise SystemExit(f"walker imports from {check.stdout.strip()}, not from {tree}")
-    cmd = [sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", *SELECTION]
+    cmd = [sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", *selection]
     start = time.perf_counter()
     try:
         proc = subprocess.run(
@@ -175,7 +180,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("names", nargs="*", help="mutations to run (default: all)")
     parser.add_argument("--list", action="store_true", help="list the mutations and exit")
     parser.add_argument("--no-control", action="store_true", help="skip the unmutated run")
+    parser.add_argument(
+        "--sim-only", action="store_true",
+        help="leave out tests/unit: which mutants do the simulations alone catch?",
+    )  # fmt: skip
     args = parser.parse_args(argv)
+    selection = tuple(t for t in SELECTION if not (args.sim_only and t == "tests/unit"))
     chosen = [m for m in MUTATIONS if not args.names or m.name in args.names]
     if args.list or not chosen:
         for m in MUTATIONS:
@@ -185,7 +195,7 @@ def main(argv: list[str] | None = None) -> int:
         pristine = Path(tmp) / "pristine"
         _copy_tree(pristine)
         if not args.no_control:
-            ok, wall, summary = _run_selection(pristine)
+            ok, wall, summary = _run_selection(pristine, selection)
             print(f"{'(unmutated)':28s} {'passes' if ok else 'FAILS'} {wall:5.1f} s {summary}")
             if not ok:
                 print("the selection fails without a mutation: fix that first")
@@ -195,7 +205,7 @@ def main(argv: list[str] | None = None) -> int:
             tree = Path(tmp) / f"m{i}"
             shutil.copytree(pristine, tree)
             _apply(tree, mutation)
-            ok, wall, summary = _run_selection(tree)
+            ok, wall, summary = _run_selection(tree, selection)
             shutil.rmtree(tree)
             status = "SURVIVED" if ok else "killed"
             killed.append(not ok)
