@@ -44,6 +44,9 @@ from walker.planning.footsteps import Side, StepLimits, WalkParameters, stance_f
 from walker.planning.geometry import support_polygon
 from walker.planning.online import OnlinePlanner, Regeneration
 
+RESTART_OFFSET_M = 0.04
+"""A step moved further than this by push recovery restarts the plan from the measured
+CoM state at its touchdown (smaller moves keep the plan's continuity), m."""
 SETTLE_S = 0.3
 """The soles settle into the compliant contact for this long before the clock starts, s."""
 
@@ -290,7 +293,11 @@ class WalkingSimulation:
             offset = self.stabilizer.step_offset(self._last_dcm_error, self.walk.double_support_s)
         landed = self.step_adjustment.landed_step(t)
         measured = None
-        if landed is not None and self._sensed is not None:
+        steps = self.planner.pattern.schedule.steps
+        moved_m = 0.0
+        if landed is not None and steps:
+            moved_m = float(np.hypot(*(landed.xy - steps[0].step.xy)))
+        if moved_m > RESTART_OFFSET_M and self._sensed is not None:
             # The step was moved to absorb a push: plan on from the measured state.
             measured = (self._sensed.p_world_com, self._sensed.v_world_com)
             self._restart_reference = True
