@@ -97,3 +97,57 @@ def test_a_tip_over_is_caught_by_the_tilt_check(robot, tmp_path: Path) -> None:
     falls = [e for e in read_log(result.log).events if e["kind"] == "fall"]
     assert len(falls) == 1 and "tilt" in falls[0]["detail"], falls
     assert 1.2 < falls[0]["t"] < 2.5, falls  # soon after the push, not at the end
+
+
+def test_the_stabilizer_survives_a_push_the_open_loop_does_not(robot) -> None:
+    """push_swing_side: 36 N s towards the swing foot; the open loop falls (from 30 N s)."""
+    closed, _ = run("push_swing_side", True, robot)
+    opened, _ = run("push_swing_side", False, robot)
+    assert opened.fell, "the open loop survived: the push no longer tests the stabilizer"
+    assert not closed.fell and closed.passed
+
+
+class _Landings:
+    """Episode recorder: where each step was planned just before it landed, and where it
+    landed (the regeneration at its touchdown)."""
+
+    def __init__(self) -> None:
+        self.planned: dict[float, tuple[float, float]] = {}
+        self.moves: list[tuple[float, float, float]] = []
+
+    def command(self, t_s: float, command: object) -> None: ...
+
+    def push(self, t_s: float, push: object) -> None: ...
+
+    def end(self, end: object) -> None: ...
+
+    def period(self, record) -> None:
+        regeneration = record.regeneration
+        if regeneration is None:
+            return
+        landed = regeneration.landed
+        if landed is not None and regeneration.t_s in self.planned:
+            x, y = self.planned[regeneration.t_s]
+            self.moves.append((regeneration.t_s, landed.x_m - x, landed.y_m - y))
+        for step in regeneration.pattern.schedule.steps[:1]:
+            self.planned[round(step.t_touchdown_s, 9)] = (step.step.x_m, step.step.y_m)
+
+
+def test_push_recovery_moves_the_landing_towards_the_push(robot) -> None:
+    """The swing foot in the air during a -y push lands further to -y than planned."""
+    from walker.control.episode import run_episode
+    from walker.frontends.run import episode_for, simulation_for
+    from walker.scenario import command_at
+
+    scenario = load_scenario(Path(__file__).parents[2] / "scenarios" / "push_swing_side.toml")
+    sim = simulation_for(scenario, robot)
+    episode = episode_for(scenario, sim)
+    landings = _Landings()
+    episode.recorders.append(landings)
+    end = run_episode(episode, lambda t: command_at(scenario, t), 5.0)
+    assert not end.fell
+    # The step in the air at 3.75 s lands at 4.2 s (the regeneration at its touchdown).
+    moved = [(t, dx, dy) for t, dx, dy in landings.moves if abs(t - 4.2) < 1e-6]
+    assert moved, landings.moves
+    _, dx, dy = moved[0]
+    assert dy < -0.03, f"landing moved by ({dx:.3f}, {dy:.3f}) m; expected well towards -y"
