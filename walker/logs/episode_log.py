@@ -2,9 +2,12 @@
 
 :class:`EpisodeLog` is an :class:`~walker.control.episode.EpisodeRecorder`: ``walker
 run``, the gym env and sweeps hand it to their :class:`~walker.control.episode.Episode`
-and it writes the run metadata, the robot's geometry, the commands, the pushes, every
-regeneration's footsteps, the state and joints of every control period, the body
-poses and markers, and the end. This is the one place where the loop's typed records
+and it writes the run metadata, the robot's geometry (again every second, so that a
+viewer that seeks still finds it), the commands, the pushes, every regeneration's
+footsteps, the state and joints of every control period, the body poses and markers,
+and the end. Its times never run backwards: an end stamped before the last period
+logged (the gym env's reset zeroes the clock before the episode is ended) is logged
+at the end of that period. This is the one place where the loop's typed records
 become log messages (see ``logs/README.md`` for the channels, field by field).
 """
 
@@ -26,13 +29,18 @@ from walker.logs.scene import marker_entities, robot_bodies, robot_entities, rob
 from walker.logs.writer import McapLogWriter
 from walker.model import JOINT_NAMES, SIDES, RobotModel
 from walker.planning.footsteps import StepClip, WalkParameters
+from walker.planning.geometry import support_polygon
 from walker.planning.pattern import Pattern
 from walker.planning.schedule import PlannedStep
 
 TF_EVERY = 4
 """Log ``/tf`` every this many control periods (50 Hz at 5 ms)."""
 MARKERS_EVERY = 20
-"""Log the footstep, ZMP and CoM markers on ``/scene`` every this many periods (10 Hz)."""
+"""Log the footstep, ZMP, CoM and support markers on ``/markers`` every this many
+periods (10 Hz)."""
+ROBOT_EVERY = 200
+"""Log the robot's geometry on ``/robot`` every this many periods (1 s), besides the
+start: a viewer that seeks shows the robot again within a second."""
 
 
 def describe_command(command: WalkParameters | None) -> str:
@@ -77,6 +85,16 @@ def footstep_records(planned: Sequence[PlannedStep]) -> list[dict[str, Any]]:
 
 def _xy_or_none(value: Any) -> list[float] | None:
     return None if value is None else value.tolist()
+
+
+def measured_support_polygon(record: ControlPeriod, sole_size_m: Sequence[float]) -> Any:
+    """Corners (m, world) of the support polygon of the soles measured in contact."""
+    soles = [
+        (float(sole.p_world_sole[0]), float(sole.p_world_sole[1]), float(sole.yaw_rad))
+        for side, sole in record.soles.items()
+        if record.in_contact(side)
+    ]
+    return support_polygon(soles, sole_size_m) if soles else []
 
 
 def state_message(record: ControlPeriod) -> dict[str, Any]:
@@ -133,6 +151,8 @@ class EpisodeLog:
             "model_sha256": robot.sha256,
             "sole_size_m": json.dumps(list(robot.sole_size_m)),
             "wall_clock_start": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+            "wall_clock_start_unix_ns": str(time.time_ns()),
+            "log_time": "simulation time since the episode start",
             **(extra_metadata or {}),
         }
         self.writer = McapLogWriter(path, metadata)
@@ -141,13 +161,16 @@ class EpisodeLog:
         self._data = data
         self.bodies = robot_bodies(robot)
         self.body_names = [robot.model.body(b).name for b in self.bodies]
+        self.geoms = robot_geoms(robot)
         self._periods = 0
         self._pattern: Pattern | None = None
+        self._t_latest_s = 0.0
 
     def start(self, t_s: float, name: str, pattern: Pattern) -> None:
         """The robot's geometry, the ``start`` event and the initial footstep plan."""
         self._pattern = pattern
-        self.writer.scene(t_s, robot_entities(robot_geoms(self.robot)))
+        self._t_latest_s = float(t_s)
+        self.writer.robot(t_s, robot_entities(self.geoms, t_s))
         self.writer.event(t_s, "start", name)
         self.writer.footsteps(t_s, footstep_records(pattern.schedule.steps), pattern.solve_ms)
 
@@ -163,6 +186,8 @@ class EpisodeLog:
     def period(self, record: ControlPeriod) -> None:
         """Log a control period: state and joints, and regeneration, poses and markers."""
         w, t = self.writer, record.t_s
+        # The period ends at the simulation's clock now (unless MuJoCo reset it).
+        self._t_latest_s = max(self._t_latest_s, t, float(self._data.time))
         w.state(state_message(record))
         w.joints(t, JOINT_NAMES, record.q_rad, record.q_ref_rad, record.tau_nm)
         regeneration = record.regeneration
@@ -181,16 +206,23 @@ class EpisodeLog:
             self._transforms(record)
         if self._periods % MARKERS_EVERY == 0:
             self._markers(record)
+        if self._periods % ROBOT_EVERY == 0 and self._periods > 0:
+            w.robot(t, robot_entities(self.geoms, t))
         self._periods += 1
 
     def end(self, end: EpisodeEnd) -> None:
-        """Log the end: a ``fall`` or ``divergence`` event when so, then ``end``."""
+        """Log the end: a ``fall`` or ``divergence`` event when so, then ``end``.
+
+        Stamped at ``end.t_s``, or at the end of the last period logged when that is
+        later (a clock reset before the episode was ended).
+        """
+        t_s = max(float(end.t_s), self._t_latest_s)
         if end.reason in (EndReason.FALL, EndReason.DIVERGENCE):
-            self.writer.event(end.t_s, end.reason.value, end.detail)
+            self.writer.event(t_s, end.reason.value, end.detail)
         detail = end.reason.value
         if end.reason is EndReason.ERROR:
             detail = f"error: {end.detail}"
-        self.writer.event(end.t_s, "end", detail)
+        self.writer.event(t_s, "end", detail)
 
     # ------------------------------------------------------------------ helpers
     def _transforms(self, record: ControlPeriod) -> None:
@@ -213,11 +245,13 @@ class EpisodeLog:
         entities = marker_entities(
             record.t_s,
             upcoming,
+            record.zmp_planned_xy,
             record.zmp_measured_xy,
             record.p_world_com,
+            measured_support_polygon(record, self.robot.sole_size_m),
             self.robot.sole_size_m,
         )
-        self.writer.scene(record.t_s, entities)
+        self.writer.markers(record.t_s, entities)
 
     def close(self) -> None:
         """Write the summary and footer; idempotent."""

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import os
 import struct
 from dataclasses import dataclass, field
@@ -32,7 +33,9 @@ class WalkerLog:
         metadata: The ``"walker"`` metadata record (empty if absent).
         states: ``/walker/state`` records in the order written.
         footsteps: ``/walker/footsteps`` messages (``t``, ``solve_ms``, ``steps``).
-        joints: ``/walker/joints`` messages (``t``, ``names``, ``q``, ``q_ref``, ``tau``).
+        joints: ``/walker/joints`` messages (``t``, ``names``, ``q``, ``q_ref``, ``tau``),
+            with ``q``, ``q_ref`` and ``tau`` as lists in the order of ``names`` (the file
+            holds them keyed by name; logs before that held lists, read the same).
         events: ``/walker/events`` messages (``t``, ``kind``, ``detail``).
         truncated: Whether the file lacked its summary (the writer never closed it) and
             was read up to the point where it breaks off.
@@ -84,10 +87,24 @@ class _Collected:
         if topic not in self.by_topic:
             return
         try:
-            self.by_topic[topic].append(json.loads(data))
+            message = json.loads(data)
         except ValueError as exc:
             count = len(self.by_topic[topic])
             raise LogError(f"message {count} on {topic} is not valid JSON ({exc})") from exc
+        if topic == TOPIC_JOINTS:
+            message = _joint_lists(message)
+        self.by_topic[topic].append(message)
+
+
+def _joint_lists(message: dict[str, Any]) -> dict[str, Any]:
+    """A joints message with ``q``, ``q_ref`` and ``tau`` as lists in ``names`` order
+    (they are objects keyed by joint name in the file; a missing joint reads NaN)."""
+    names = message.get("names") or []
+    for key in ("q", "q_ref", "tau"):
+        value = message.get(key)
+        if isinstance(value, dict):
+            message[key] = [value.get(n, math.nan) for n in names]
+    return message
 
 
 def _read_indexed(path: Path) -> _Collected | None:

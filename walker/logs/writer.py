@@ -1,7 +1,13 @@
 """The MCAP writer the control loop feeds.
 
 Timestamps: a message at simulation time ``t`` (s) has ``log_time = publish_time =
-round(t * 1e9)`` ns, so the log's clock is the simulation clock, starting at zero.
+round(t * 1e9)`` ns, so the log's clock is the simulation clock, starting at zero. The
+log time never runs backwards: a message stamped before the latest one written (on any
+channel) is written at the latest time instead.
+
+walker's records are JSON; the Foxglove channels (``/tf``, ``/robot``, ``/markers``,
+``/log``) are protobuf, with the ``FileDescriptorSet`` of the official Foxglove message
+as the schema (``mcap-protobuf-support``'s ``register_schema``).
 """
 
 from __future__ import annotations
@@ -14,20 +20,43 @@ from pathlib import Path
 from typing import IO, Any
 
 import numpy as np
+from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
+from foxglove_schemas_protobuf.Log_pb2 import Log
+from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
+from google.protobuf.message import Message as ProtobufMessage
 from mcap.writer import CompressionType, Writer
+from mcap_protobuf.schema import register_schema
 
 from walker.errors import LogError
-from walker.logs.scene import foxglove_quaternion, foxglove_time, foxglove_vector3, log_time_ns
+from walker.logs.scene import (
+    frame_transforms,
+    log_message,
+    log_time_ns,
+    scene_update,
+)
 from walker.logs.schemas import (
-    CHANNELS,
+    JSON_CHANNELS,
+    OPTIONAL_VECTOR_FIELDS,
+    STATE_FIELDS,
     STATE_REQUIRED_FIELDS,
     TOPIC_EVENTS,
     TOPIC_FOOTSTEPS,
     TOPIC_JOINTS,
-    TOPIC_SCENE,
+    TOPIC_LOG,
+    TOPIC_MARKERS,
+    TOPIC_ROBOT,
     TOPIC_STATE,
     TOPIC_TF,
+    joints_schema,
 )
+
+PROTOBUF_CHANNELS: tuple[tuple[str, type[ProtobufMessage]], ...] = (
+    (TOPIC_TF, FrameTransforms),
+    (TOPIC_ROBOT, SceneUpdate),
+    (TOPIC_MARKERS, SceneUpdate),
+    (TOPIC_LOG, Log),
+)
+"""The Foxglove channels and their official protobuf message classes."""
 
 METADATA_NAME = "walker"
 """Name of the MCAP metadata record that holds the run's string map."""
@@ -104,15 +133,28 @@ class McapLogWriter:
         )
         self._writer.start(profile="", library="walker")
         self._channel_ids: dict[str, int] = {}
-        for topic, schema in CHANNELS:
-            schema_id = self._writer.register_schema(
-                name=schema["title"], encoding="jsonschema", data=json.dumps(schema).encode()
-            )
+        for topic, schema in JSON_CHANNELS:
+            self._register_json(topic, schema)
+        schema_ids: dict[type[ProtobufMessage], int] = {}
+        for topic, message_class in PROTOBUF_CHANNELS:
+            if message_class not in schema_ids:
+                schema_ids[message_class] = register_schema(self._writer, message_class)
+            schema_id = schema_ids[message_class]
             self._channel_ids[topic] = self._writer.register_channel(
-                topic=topic, message_encoding="json", schema_id=schema_id
+                topic=topic, message_encoding="protobuf", schema_id=schema_id
             )
+        self._joint_names: tuple[str, ...] | None = None
         self._sequence = 0
+        self._last_time_ns = 0
         self._writer.add_metadata(METADATA_NAME, {str(k): str(v) for k, v in metadata.items()})
+
+    def _register_json(self, topic: str, schema: Mapping[str, Any]) -> None:
+        schema_id = self._writer.register_schema(
+            name=schema["title"], encoding="jsonschema", data=json.dumps(schema).encode()
+        )
+        self._channel_ids[topic] = self._writer.register_channel(
+            topic=topic, message_encoding="json", schema_id=schema_id
+        )
 
     def __enter__(self) -> McapLogWriter:
         return self
@@ -128,8 +170,14 @@ class McapLogWriter:
     def _write(self, topic: str, t: float, message: Any) -> None:
         if self._closed:
             return
-        data = _encode(message)
-        time_ns = log_time_ns(t)
+        if isinstance(message, ProtobufMessage):
+            data = message.SerializeToString()
+        else:
+            data = _encode(message)
+        # The log's clock never runs backwards, whichever channel: a late stamp is
+        # written at the latest time already written.
+        time_ns = max(log_time_ns(t), self._last_time_ns)
+        self._last_time_ns = time_ns
         self._sequence += 1
         self._writer.add_message(
             channel_id=self._channel_ids[topic],
@@ -144,16 +192,27 @@ class McapLogWriter:
 
         Args:
             rec: A record with at least the fields of :data:`STATE_REQUIRED_FIELDS`
-                (see ``logs/README.md`` for their units and frames); extra fields are
-                logged as they are.
+                and only fields of :data:`STATE_FIELDS` (see ``logs/README.md`` for
+                their units and frames). ``zmp_measured`` and ``zmp_ft`` may be
+                ``None`` or absent: they are then left out and ``has_zmp_measured`` /
+                ``has_zmp_ft`` are false.
 
         Raises:
-            ValueError: A required field is missing.
+            ValueError: A required field is missing, or a field is not in the schema.
         """
         missing = [k for k in STATE_REQUIRED_FIELDS if k not in rec]
         if missing:
             raise ValueError(f"state record lacks {', '.join(missing)}")
-        self._write(TOPIC_STATE, float(rec["t"]), dict(rec))
+        unknown = sorted(set(rec) - STATE_FIELDS)
+        if unknown:
+            raise ValueError(f"state record has fields the schema lacks: {', '.join(unknown)}")
+        message = dict(rec)
+        for key, flag in OPTIONAL_VECTOR_FIELDS:
+            present = message.get(key) is not None
+            if not present:
+                message.pop(key, None)
+            message[flag] = present
+        self._write(TOPIC_STATE, float(rec["t"]), message)
 
     def footsteps(self, t: float, steps: Sequence[Mapping[str, Any]], solve_ms: float) -> None:
         """Log a footstep plan on ``/walker/footsteps``.
@@ -188,19 +247,39 @@ class McapLogWriter:
         q_ref: Sequence[float] | np.ndarray,
         tau: Sequence[float] | np.ndarray,
     ) -> None:
-        """Log joint positions (rad), references (rad) and torques (N m) on ``/walker/joints``."""
-        message = {
-            "t": float(t),
-            "names": [str(n) for n in names],
-            "q": np.asarray(q, dtype=float).tolist(),
-            "q_ref": np.asarray(q_ref, dtype=float).tolist(),
-            "tau": np.asarray(tau, dtype=float).tolist(),
-        }
-        self._write(TOPIC_JOINTS, t, message)
+        """Log joint positions (rad), references (rad) and torques (N m) on ``/walker/joints``.
+
+        Each of ``q``, ``q_ref`` and ``tau`` is written as an object keyed by joint
+        name. The channel is registered at the first call, with a schema that names
+        these joints; later calls must give the same names.
+
+        Raises:
+            ValueError: The names differ from the first call's, or a length differs.
+        """
+        names = tuple(str(n) for n in names)
+        if self._joint_names is None:
+            if not self._closed:
+                self._register_json(TOPIC_JOINTS, joints_schema(names))
+            self._joint_names = names
+        elif names != self._joint_names:
+            raise ValueError(f"joint names changed from {self._joint_names} to {names}")
+        values = {}
+        for key, column in (("q", q), ("q_ref", q_ref), ("tau", tau)):
+            array = np.asarray(column, dtype=float).tolist()
+            if len(array) != len(names):
+                raise ValueError(f"{key} has {len(array)} values for {len(names)} joints")
+            values[key] = dict(zip(names, array, strict=True))
+        self._write(TOPIC_JOINTS, t, {"t": float(t), "names": list(names), **values})
 
     def event(self, t: float, kind: str, detail: str) -> None:
-        """Log a discrete event (``"start"``, ``"fall"``, ``"end"``, ...) on ``/walker/events``."""
-        self._write(TOPIC_EVENTS, t, {"t": float(t), "kind": str(kind), "detail": str(detail)})
+        """Log a discrete event (``"start"``, ``"fall"``, ``"end"``, ...).
+
+        It goes to ``/walker/events`` (JSON, read back by :func:`read_log`) and, as a
+        ``foxglove.Log`` line, to ``/log`` (Foxglove's Log panel).
+        """
+        kind, detail = str(kind), str(detail)
+        self._write(TOPIC_EVENTS, t, {"t": float(t), "kind": kind, "detail": detail})
+        self._write(TOPIC_LOG, t, log_message(t, kind, detail))
 
     def transforms(
         self,
@@ -213,40 +292,17 @@ class McapLogWriter:
             t: Simulation time, s.
             frames: ``(parent, child, pos_parent_child, quat_wxyz_parent_child)`` tuples:
                 the child frame's position (m) and orientation in the parent frame.
-                Quaternions are MuJoCo's ``w, x, y, z``; they are written as Foxglove's
-                ``{x, y, z, w}``.
+                Quaternions are MuJoCo's ``w, x, y, z``.
         """
-        stamp = foxglove_time(t)
-        message = {
-            "transforms": [
-                {
-                    "timestamp": stamp,
-                    "parent_frame_id": str(parent),
-                    "child_frame_id": str(child),
-                    "translation": foxglove_vector3(pos),
-                    "rotation": foxglove_quaternion(quat_wxyz),
-                }
-                for parent, child, pos, quat_wxyz in frames
-            ]
-        }
-        self._write(TOPIC_TF, t, message)
+        self._write(TOPIC_TF, t, frame_transforms(t, frames))
 
-    def scene(self, t: float, entities: Iterable[Mapping[str, Any]]) -> None:
-        """Log a ``foxglove.SceneUpdate`` on ``/scene``.
+    def robot(self, t: float, entities: Iterable[Any]) -> None:
+        """Log the robot's geometry (:func:`robot_entities`) on ``/robot``."""
+        self._write(TOPIC_ROBOT, t, scene_update(entities))
 
-        Args:
-            t: Simulation time, s; it stamps the entities built without a time
-                (:func:`robot_entities`).
-            entities: Entities from :func:`robot_entities` and :func:`marker_entities`.
-        """
-        stamp = foxglove_time(t)
-        stamped = []
-        for entity in entities:
-            copy = dict(entity)
-            if copy.get("timestamp") in (None, {"sec": 0, "nsec": 0}):
-                copy["timestamp"] = stamp
-            stamped.append(copy)
-        self._write(TOPIC_SCENE, t, {"deletions": [], "entities": stamped})
+    def markers(self, t: float, entities: Iterable[Any]) -> None:
+        """Log the walking markers (:func:`marker_entities`) on ``/markers``."""
+        self._write(TOPIC_MARKERS, t, scene_update(entities))
 
     def flush(self) -> None:
         """Push the finished chunks to the operating system."""
