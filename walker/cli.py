@@ -12,7 +12,9 @@ Exit codes: 0 passed, 1 an expectation failed, the robot fell or the physics div
 2 bad input (one line ``walker: error: <message>`` on stderr; ``--debug`` adds the
 traceback), 3 an internal error (an unexpected exception, a bug: one line
 ``walker: internal error: <message>``; the run's log is still closed), 130 after
-SIGINT, 143 after SIGTERM.
+SIGINT, 143 after SIGTERM. ``walker report`` exits 0 whatever the run's verdict (it
+prints it). When the reader of stdout goes away (``walker report LOG | head -1``) the
+command ends quietly with 0.
 
 Heavy modules (MuJoCo, matplotlib) are imported inside the subcommands, so that
 ``--help`` and ``--version`` are instant and ``MUJOCO_GL`` can still be chosen before
@@ -229,13 +231,31 @@ def _cmd_report(args: argparse.Namespace) -> int:
     if args.json:
         _print_json(metrics)
         return EXIT_OK
-    rows = [("metric", "value")]
-    rows += [(k, _format(v)) for k, v in metrics.items() if k not in ("log", "plot", "truncated")]
-    lines = [f"{metrics['log']}{' (truncated)' if log.truncated else ''}", _table(rows)]
+    print(_report_summary(metrics))
+    return EXIT_OK
+
+
+def _report_summary(metrics: dict[str, Any]) -> str:
+    verdict = {True: "PASSED", False: "FAILED", None: "no expectations in the log"}
+    head = (
+        f"{metrics['scenario']}: {verdict[metrics['passed']]} (end: {metrics['end_reason']}, "
+        f"{_format(metrics['sim_time_s'])} s simulated)"
+        f"{' (log truncated)' if metrics['truncated'] else ''}"
+    )
+    rows = [("metric", "value", "limit", "result")]
+    for e in metrics["expectations"]:
+        name = e["name"]
+        bound = "<=" if name.endswith("_max") else ">=" if name.endswith("_min") else "=="
+        rows.append(
+            (name, _format(e["value"]), f"{bound} {_format(e['limit'])}",
+             "pass" if e["passed"] else "FAIL")
+        )  # fmt: skip
+    skip = ("log", "plot", "truncated", "scenario", "passed", "expectations", "end_reason")
+    rows += [(k, _format(v), "", "") for k, v in metrics.items() if k not in skip]
+    lines = [head, _table(rows), f"log: {metrics['log']}"]
     if "plot" in metrics:
         lines.append(f"plot: {metrics['plot']}")
-    print("\n".join(lines))
-    return EXIT_OK
+    return "\n".join(lines)
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
@@ -295,10 +315,13 @@ def build_parser() -> argparse.ArgumentParser:
 
     report = sub.add_parser(
         "report", parents=[common], help="metrics (and a figure) of a run from its log",
-        description="Recompute a run's metrics from its MCAP log.",
+        description="Recompute a run's metrics from its MCAP log and check its scenario's "
+        "expectations again (the scenario is in the log's metadata).",
     )  # fmt: skip
     report.add_argument("log", metavar="LOG", help="MCAP log of a run")
-    report.add_argument("--plot", metavar="PNG", help="draw the run into a PNG")
+    report.add_argument(
+        "--plot", metavar="PNG", help="draw the run into a PNG (.png is added without a suffix)"
+    )
     report.add_argument("--json", action="store_true", help="print one JSON object")
     report.set_defaults(func=_cmd_report)
 
@@ -326,6 +349,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     debug = bool(getattr(args, "debug", False))
     try:
         return int(args.func(args))
+    except BrokenPipeError:
+        return _broken_pipe()
     except WalkerError as err:
         if debug:
             traceback.print_exc()
@@ -344,6 +369,22 @@ def main(argv: Sequence[str] | None = None) -> int:
         message = " ".join("; ".join(parts).split())
         print(f"walker: internal error: {message} (--debug shows the traceback)", file=sys.stderr)
         return EXIT_INTERNAL
+
+
+def _broken_pipe() -> int:
+    """The reader of stdout went away (``walker report LOG | head -1``): end quietly.
+
+    Python would print a traceback, and another one when it flushes stdout at exit;
+    point stdout at /dev/null instead, and exit 0: what was asked was done, and the
+    reader chose to stop reading.
+    """
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError):  # stdout has no file descriptor (a test's capture)
+        pass
+    return EXIT_OK
 
 
 if __name__ == "__main__":
