@@ -7,14 +7,35 @@ is advanced by :class:`~walker.control.simulation.WalkingSimulation`, one 5 ms c
 at a time; :class:`gymnasium.envs.mujoco.MujocoEnv` provides rendering and seeding.
 """
 
+# ruff: noqa: E402 - MUJOCO_GL is defaulted before anything imports mujoco
+
 from __future__ import annotations
 
 import json
 import math
+import os
+import sys
 from pathlib import Path
 from typing import Any
 
-import mujoco
+
+def _default_gl_for_rendering() -> None:
+    """Headless ``rgb_array`` out of the box: EGL on a Linux machine without a display.
+
+    MuJoCo picks its GL backend from ``MUJOCO_GL`` when it is first imported, so this
+    runs before this module imports it. A ``MUJOCO_GL`` already set (``osmesa``,
+    ``glfw``) is kept, and so is a machine with a display (GLFW then works). Where
+    MuJoCo was imported before this module, its choice stands: set ``MUJOCO_GL=egl``
+    in the environment then.
+    """
+    if sys.platform.startswith("linux") and not os.environ.get("MUJOCO_GL"):
+        if not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
+            os.environ["MUJOCO_GL"] = "egl"
+
+
+_default_gl_for_rendering()
+
+import mujoco  # noqa: E402 - after the GL default above, as are the imports below
 import numpy as np
 from gymnasium import spaces, utils
 from gymnasium.envs.mujoco import MujocoEnv

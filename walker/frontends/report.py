@@ -82,13 +82,14 @@ def check_scenario(log: WalkerLog, metrics: Mapping[str, Any]) -> ScenarioCheck:
     except WalkerError:
         return ScenarioCheck(fallback if fallback else log.path.stem, (), None)
     values = {k: (math.nan if v is None else v) for k, v in metrics.items()}
-    checked = []
+    checked: list[dict[str, Any]] = []
     for expectation in scenario.expect:
         value, ok = expectation.check(values)
+        shown: float | bool | None = value
         if isinstance(value, float) and math.isnan(value):
-            value = None
+            shown = None  # JSON has no NaN
         checked.append(
-            {"name": expectation.key, "value": value, "limit": expectation.limit, "passed": ok}
+            {"name": expectation.key, "value": shown, "limit": expectation.limit, "passed": ok}
         )
     passed = all(e["passed"] for e in checked) and metrics.get("end_reason") == "completed"
     return ScenarioCheck(scenario.name, tuple(checked), passed)
