@@ -237,10 +237,12 @@ def _cmd_report(args: argparse.Namespace) -> int:
 
 def _report_summary(metrics: dict[str, Any]) -> str:
     verdict = {True: "PASSED", False: "FAILED", None: "no expectations in the log"}
-    head = (
+    # The first line names the log (as it always has: scripts read it), the second the
+    # scenario's verdict, checked again from the log.
+    head = f"{metrics['log']}{' (truncated)' if metrics['truncated'] else ''}"
+    verdict_line = (
         f"{metrics['scenario']}: {verdict[metrics['passed']]} (end: {metrics['end_reason']}, "
         f"{_format(metrics['sim_time_s'])} s simulated)"
-        f"{' (log truncated)' if metrics['truncated'] else ''}"
     )
     rows = [("metric", "value", "limit", "result")]
     for e in metrics["expectations"]:
@@ -252,7 +254,7 @@ def _report_summary(metrics: dict[str, Any]) -> str:
         )  # fmt: skip
     skip = ("log", "plot", "truncated", "scenario", "passed", "expectations", "end_reason")
     rows += [(k, _format(v), "", "") for k, v in metrics.items() if k not in skip]
-    lines = [head, _table(rows), f"log: {metrics['log']}"]
+    lines = [head, verdict_line, _table(rows)]
     if "plot" in metrics:
         lines.append(f"plot: {metrics['plot']}")
     return "\n".join(lines)

@@ -109,7 +109,8 @@ def test_report_of_the_run_passes_again(run_log: Path) -> None:
         capture_output=True, text=True, timeout=120,
     )  # fmt: skip
     assert proc.returncode == 0, proc.stderr
-    assert proc.stdout.splitlines()[0].startswith("push3: PASSED")
+    assert proc.stdout.splitlines()[0] == str(run_log)
+    assert proc.stdout.splitlines()[1].startswith("push3: PASSED")
     assert f"plot: {run_log.with_suffix('.png')}" in proc.stdout
     assert run_log.with_suffix(".png").is_file()
 
