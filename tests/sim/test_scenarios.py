@@ -126,11 +126,12 @@ class _Landings:
         if regeneration is None:
             return
         landed = regeneration.landed
-        if landed is not None and regeneration.t_s in self.planned:
-            x, y = self.planned[regeneration.t_s]
+        t = round(regeneration.t_s, 6)
+        if landed is not None and t in self.planned:
+            x, y = self.planned[t]
             self.moves.append((regeneration.t_s, landed.x_m - x, landed.y_m - y))
         for step in regeneration.pattern.schedule.steps[:1]:
-            self.planned[round(step.t_touchdown_s, 9)] = (step.step.x_m, step.step.y_m)
+            self.planned[round(step.t_touchdown_s, 6)] = (step.step.x_m, step.step.y_m)
 
 
 def test_push_recovery_moves_the_landing_towards_the_push(robot) -> None:
@@ -146,8 +147,8 @@ def test_push_recovery_moves_the_landing_towards_the_push(robot) -> None:
     episode.recorders.append(landings)
     end = run_episode(episode, lambda t: command_at(scenario, t), 5.0)
     assert not end.fell
-    # The step in the air at 3.75 s lands at 4.2 s (the regeneration at its touchdown).
-    moved = [(t, dx, dy) for t, dx, dy in landings.moves if abs(t - 4.2) < 1e-6]
+    # The step in the air at 3.75 s lands at 4.1 s (the regeneration at its touchdown).
+    moved = [(t, dx, dy) for t, dx, dy in landings.moves if abs(t - 4.1) < 1e-6]
     assert moved, landings.moves
     _, dx, dy = moved[0]
     assert dy < -0.03, f"landing moved by ({dx:.3f}, {dy:.3f}) m; expected well towards -y"

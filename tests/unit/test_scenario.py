@@ -361,3 +361,19 @@ def test_expectations_parsed_from_file() -> None:
     by_key = {e.key: e for e in scenario.expect}
     assert by_key["no_fall"] == Expectation("no_fall", "equal", True)
     assert by_key["zmp_error_rms_mm_max"] == Expectation("zmp_error_rms_mm", "max", 20.0)
+
+
+def test_the_scenario_format_documents_every_key() -> None:
+    """scenarios/README.md lists every key a scenario file accepts."""
+    from pathlib import Path
+
+    from walker.scenario import _COMMAND_KEYS, _PUSH_KEYS, _STABILIZER_KEYS, _TOP_KEYS, _WALK_KEYS
+
+    text = (Path(__file__).parents[2] / "scenarios" / "README.md").read_text()
+    keys = (*_TOP_KEYS, *_WALK_KEYS, *_COMMAND_KEYS, *_PUSH_KEYS, *_STABILIZER_KEYS)
+    missing = [
+        key
+        for key in keys
+        if not any(form in text for form in (f"`{key}`", f"[{key}]", f"[[{key}]]"))
+    ]
+    assert not missing, f"scenarios/README.md does not document {missing}"
