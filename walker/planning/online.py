@@ -91,6 +91,10 @@ class OnlinePlanner:
         self._clips: tuple[StepClip, ...] = ()
         self.landed: Side | None = None  # None while standing
         self.closed = True  # feet at stance width, side by side
+        # The step in the air is a stop step, and the one that landed last was one: a
+        # walk that starts again after it starts as from standing (initial double support).
+        self._next_is_stop = False
+        self.stopped = True
         self.pattern: Pattern = self._solve(
             0.0, [], np.asarray(com_xy, float), np.asarray(com_xy, float), np.asarray(com_xy, float)
         )
@@ -142,6 +146,7 @@ class OnlinePlanner:
         remaining = None if self.max_steps is None else self.max_steps - self.steps_taken
         closed = self.closed
         deficit = self.yaw_deficit_rad
+        self._next_is_stop = False
         for k in range(HORIZON_STEPS):
             go = self._wants_to_walk(command) and (remaining is None or k < remaining)
             if go:
@@ -154,6 +159,8 @@ class OnlinePlanner:
             else:
                 clipped = next_footstep_clipped(support, WalkParameters(stop=True), self.limits)
                 closed = True
+                if k == 0:
+                    self._next_is_stop = True
             if k == 0 and step_offset_xy is not None:
                 offset = offset_footstep(support, clipped.step, step_offset_xy, self.limits)
                 clipped = ClippedStep(offset.step, clipped.clip or offset.clip)
@@ -205,6 +212,7 @@ class OnlinePlanner:
             else:
                 self.right = landed_step
             self.landed = landed_step.side
+            self.stopped = self._next_is_stop
             self.steps_taken += 1
             self.yaw_deficit_rad = self._deficit_after_next
             self.closed = (
@@ -241,7 +249,10 @@ class OnlinePlanner:
         zmp_now: np.ndarray,
         com_before: np.ndarray | None = None,
     ) -> Pattern:
-        landed = self.landed if steps else None
+        # Setting off again right after a stop step landed: the CoM is on its way to
+        # between the feet, so the first step gets the initial double support, as from
+        # standing, instead of one step's double support.
+        landed = self.landed if steps and not self.stopped else None
         lip_generator = self.config.generator == "lip"
         if lip_generator and landed is not None and lip.uses_pendulum(landed, steps):
             return lip.solve_lip_pattern(
