@@ -31,7 +31,9 @@ RMS_RATIO_MAX = {
     "push_forward": 0.8,
     "push_lateral": 0.8,
     "sidestep": 0.8,
+    "stop_and_go": 0.8,
     "turn": 0.8,
+    "turn_in_place": 0.8,
 }
 # Pushes: the peak ZMP error too (measured 0.60 both).
 MAX_RATIO_MAX = {"push_forward": 0.8, "push_lateral": 0.8}
