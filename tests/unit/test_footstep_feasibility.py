@@ -298,3 +298,18 @@ def test_offset_footstep_keeps_the_position_and_gives_up_yaw_first() -> None:
 def test_invalid_limits_raise(kwargs: dict[str, float]) -> None:
     with pytest.raises(ConfigError, match="StepLimits"):
         StepLimits(**kwargs)
+
+
+def test_step_rate_limits_move_towards_the_command_by_bounded_changes() -> None:
+    """A reversal from full speed ahead to backwards is spread over steps."""
+    from walker.planning.footsteps import StepRateLimits
+
+    limits = StepRateLimits()
+    ahead = WalkParameters(sx_m=0.3, sy_m=0.16, stheta_rad=0.0)
+    back = WalkParameters(sx_m=-0.15, sy_m=0.16, stheta_rad=math.radians(25.0))
+    first = limits.limit(ahead, back)
+    assert first.sx_m == pytest.approx(0.3 - limits.sx_change_max_m)
+    assert first.stheta_rad == pytest.approx(back.stheta_rad)  # turns are not held back
+    second = limits.limit(first, back)
+    assert second.sx_m == pytest.approx(-0.1)
+    assert limits.limit(second, back) == back  # within one change: the command itself

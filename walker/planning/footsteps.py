@@ -222,6 +222,48 @@ class ClipReason(StrEnum):
     """The sole centre was outside the reach box in the support sole's frame."""
     SOLE_CLEARANCE = "sole_clearance"
     """The soles were closer than ``sole_clearance_m``; the step was shrunk."""
+    RATE = "rate"
+    """The command changed faster than one step may change from the step before."""
+
+
+@dataclass(frozen=True)
+class StepRateLimits:
+    """How much one step's walk parameters may differ from the step before's.
+
+    A joystick may swing from full speed ahead to full speed back at once; the CoM
+    cannot: its momentum has to be taken out over steps. The planner moves each step's
+    (sx, sy, stheta) towards the command by at most these amounts, starting from
+    standing still (0, stance width, 0), and logs a ``rate`` clip when it does.
+
+    Attributes:
+        sx_change_max_m: Largest change of the step length, m.
+        sy_change_max_m: Largest change of the lateral distance, m.
+        stheta_change_max_rad: Largest change of the heading change, rad.
+    """
+
+    sx_change_max_m: float = 0.2
+    sy_change_max_m: float = 0.1
+    stheta_change_max_rad: float = math.radians(
+        60.0
+    )  # the whole ±30° range: turns are not held back
+
+    def __post_init__(self) -> None:
+        for name in ("sx_change_max_m", "sy_change_max_m", "stheta_change_max_rad"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise ConfigError(f"StepRateLimits.{name} must be positive, got {value!r}")
+
+    def limit(self, previous: WalkParameters, command: WalkParameters) -> WalkParameters:
+        """The command moved from ``previous`` by at most the allowed change per step."""
+
+        def towards(old: float, new: float, step: float) -> float:
+            return old + max(-step, min(step, new - old))
+
+        return WalkParameters(
+            sx_m=towards(previous.sx_m, command.sx_m, self.sx_change_max_m),
+            sy_m=towards(previous.sy_m, command.sy_m, self.sy_change_max_m),
+            stheta_rad=towards(previous.stheta_rad, command.stheta_rad, self.stheta_change_max_rad),
+        )
 
 
 @dataclass(frozen=True)

@@ -23,10 +23,12 @@ from walker.planning import lip
 from walker.planning.config import WalkConfig
 from walker.planning.footsteps import (
     ClippedStep,
+    ClipReason,
     Footstep,
     Side,
     StepClip,
     StepLimits,
+    StepRateLimits,
     WalkParameters,
     next_footstep_clipped,
     offset_footstep,
@@ -49,6 +51,20 @@ class Regeneration:
     step_offset_xy: np.ndarray
     total_ms: float
     clips: tuple[StepClip, ...] = ()
+
+
+def _with_rate_clip(
+    clipped: ClippedStep, command: WalkParameters, params: WalkParameters
+) -> ClippedStep:
+    """The clip record of a step whose command was rate-limited to ``params`` first."""
+    clip = clipped.clip
+    if clip is None:
+        record = StepClip((ClipReason.RATE,), command, params, 0.0)
+    else:
+        record = StepClip(
+            (ClipReason.RATE, *clip.reasons), command, clip.applied, clip.yaw_deficit_rad
+        )
+    return ClippedStep(clipped.step, record)
 
 
 class OnlinePlanner:
@@ -95,6 +111,11 @@ class OnlinePlanner:
         # walk that starts again after it starts as from standing (initial double support).
         self._next_is_stop = False
         self.stopped = True
+        # Each step's parameters move towards the command by a bounded change from the
+        # step before's (StepRateLimits); standing still is the start.
+        self.rate_limits = StepRateLimits()
+        self._params_landed = self._standing_params()
+        self._params_next = self._params_landed
         self.pattern: Pattern = self._solve(
             0.0, [], np.asarray(com_xy, float), np.asarray(com_xy, float), np.asarray(com_xy, float)
         )
@@ -129,6 +150,9 @@ class OnlinePlanner:
             return False
         return self.max_steps is None or self.steps_taken < self.max_steps
 
+    def _standing_params(self) -> WalkParameters:
+        return WalkParameters(sx_m=0.0, sy_m=self.limits.stance_width_m, stheta_rad=0.0)
+
     def future_steps(
         self, command: WalkParameters | None, step_offset_xy: np.ndarray | None = None
     ) -> list[Footstep]:
@@ -147,13 +171,20 @@ class OnlinePlanner:
         closed = self.closed
         deficit = self.yaw_deficit_rad
         self._next_is_stop = False
+        previous = self._params_landed
         for k in range(HORIZON_STEPS):
             go = self._wants_to_walk(command) and (remaining is None or k < remaining)
             if go:
                 assert command is not None
+                params = self.rate_limits.limit(previous, command)
                 clipped = next_footstep_clipped(
-                    support, command, self.limits, yaw_deficit_rad=deficit
+                    support, params, self.limits, yaw_deficit_rad=deficit
                 )
+                if params != command:
+                    clipped = _with_rate_clip(clipped, command, params)
+                previous = params
+                if k == 0:
+                    self._params_next = params
             elif closed:
                 break
             else:
@@ -161,6 +192,7 @@ class OnlinePlanner:
                 closed = True
                 if k == 0:
                     self._next_is_stop = True
+                    self._params_next = self._standing_params()
             if k == 0 and step_offset_xy is not None:
                 offset = offset_footstep(support, clipped.step, step_offset_xy, self.limits)
                 clipped = ClippedStep(offset.step, clipped.clip or offset.clip)
@@ -213,6 +245,7 @@ class OnlinePlanner:
                 self.right = landed_step
             self.landed = landed_step.side
             self.stopped = self._next_is_stop
+            self._params_landed = self._params_next
             self.steps_taken += 1
             self.yaw_deficit_rad = self._deficit_after_next
             self.closed = (
@@ -220,6 +253,8 @@ class OnlinePlanner:
                 and abs(self.left.yaw_rad - self.right.yaw_rad) < 1e-12
             )
         new_steps = self.future_steps(command, step_offset_xy)
+        if not new_steps:
+            self._params_landed = self._standing_params()
         if not new_steps and self.landed is not None:
             self.landed = None  # the closing step has landed: standing from now on
         com_now = old.com[k]
