@@ -35,6 +35,10 @@ SELECTION = (
     "tests/sim/test_baselines.py::test_run_stays_within_its_baseline[turn-on]",
     "tests/sim/test_scenarios.py::test_closed_loop_beats_open_loop_by_a_margin[forward]",
     "tests/sim/test_scenarios.py::test_a_tip_over_is_caught_by_the_tilt_check",
+    "tests/sim/test_scenarios.py::test_push_recovery_moves_the_landing_towards_the_push",
+    "tests/sim/test_scenarios.py::test_the_stabilizer_survives_a_push_the_open_loop_does_not",
+    "tests/sim/test_baselines.py::test_run_stays_within_its_baseline[stop_and_go-on]",
+    "tests/sim/test_baselines.py::test_run_stays_within_its_baseline[low_walk-on]",
 )
 
 
@@ -125,6 +129,30 @@ MUTATIONS = (
         "F/T ZMP x takes the ankle pitch torque with the wrong sign",
     ),
     Mutation(
+        "in_step_offset_sign", "walker/control/step_adjustment.py",
+        "target = offset_footstep(support_foot, step.step, offset, self.limits).step",
+        "target = offset_footstep(support_foot, step.step, -offset, self.limits).step",
+        "push recovery moves the swing foot's landing against the DCM error",
+    ),
+    Mutation(
+        "in_step_adjustment_off", SIM,
+        "self.step_adjustment.update(t, pattern, k, support, stance, dcm_error)",
+        "pass",
+        "push recovery inside the step never runs",
+    ),
+    Mutation(
+        "restart_after_stop_step", "walker/planning/online.py",
+        "landed = self.landed if steps and not self.stopped else None",
+        "landed = self.landed if steps else None",
+        "setting off right after a stop step gets one step's double support",
+    ),
+    Mutation(
+        "height_transition_off", "walker/control/targets.py",
+        "if change_m == 0.0 or t_s >= duration_s:",
+        "if True:",
+        "a new CoM height is a step in the pelvis target at the start",
+    ),
+    Mutation(
         "cart_table_row", "walker/planning/cart_table.py",
         "return a, 1.0 - 2.0 * a",
         "return a, 1.0 - a",
@@ -134,9 +162,15 @@ MUTATIONS = (
 
 
 def _ignore(folder: str, names: list[str]) -> set[str]:
-    """Leave out the run outputs, caches and VCS data (``logs`` only at the top)."""
-    top = {".git", ".venv", "logs", "build"} if Path(folder) == ROOT else set()
-    return {n for n in names if n in top or n == "__pycache__" or n.endswith((".mcap", ".mp4"))}
+    """Leave out the run outputs, caches and VCS data (``logs/`` keeps its docs and the
+    Foxglove layout, which the tests read)."""
+    top = {".git", ".venv", "build"} if Path(folder) == ROOT else set()
+    outputs = {"sweeps"} if Path(folder) == ROOT / "logs" else set()
+    return {
+        n
+        for n in names
+        if n in top or n in outputs or n == "__pycache__" or n.endswith((".mcap", ".mp4", ".png"))
+    }
 
 
 def _copy_tree(dest: Path) -> None:
