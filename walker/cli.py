@@ -131,6 +131,17 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return EXIT_OK if result.passed else EXIT_FAILED
 
 
+def _expectation_rows(expectations: Sequence[dict[str, Any]]) -> list[tuple[str, ...]]:
+    """The header and one row per checked expectation: name, value, limit, pass/FAIL."""
+    rows: list[tuple[str, ...]] = [("metric", "value", "limit", "result")]
+    for e in expectations:
+        name = e["name"]
+        bound = "<=" if name.endswith("_max") else ">=" if name.endswith("_min") else "=="
+        limit = f"{bound} {_format(e['limit'])}"
+        rows.append((name, _format(e["value"]), limit, "pass" if e["passed"] else "FAIL"))
+    return rows
+
+
 def _run_summary(result: dict[str, Any]) -> str:
     verdict = "PASSED" if result["passed"] else "FAILED"
     head = (
@@ -138,18 +149,7 @@ def _run_summary(result: dict[str, Any]) -> str:
         f"{_format(result['sim_time_s'])} s simulated in {_format(result['wall_time_s'])} s, "
         f"stabilizer {'on' if result['stabilizer'] else 'off'})"
     )
-    rows = [("metric", "value", "limit", "result")]
-    for e in result["expectations"]:
-        name = e["name"]
-        bound = "<=" if name.endswith("_max") else ">=" if name.endswith("_min") else "=="
-        rows.append(
-            (
-                name,
-                _format(e["value"]),
-                f"{bound} {_format(e['limit'])}",
-                "pass" if e["passed"] else "FAIL",
-            )
-        )
+    rows = _expectation_rows(result["expectations"])
     rows.append(("fell", _format(result["fell"]), "", "FAIL" if result["fell"] else ""))
     for name in (
         "zmp_error_rms_mm", "zmp_error_max_mm", "zmp_margin_min_mm", "ft_zmp_rms_mm",
@@ -333,14 +333,7 @@ def _report_summary(metrics: dict[str, Any]) -> str:
         f"{metrics['scenario']}: {verdict[metrics['passed']]} (end: {metrics['end_reason']}, "
         f"{_format(metrics['sim_time_s'])} s simulated)"
     )
-    rows = [("metric", "value", "limit", "result")]
-    for e in metrics["expectations"]:
-        name = e["name"]
-        bound = "<=" if name.endswith("_max") else ">=" if name.endswith("_min") else "=="
-        rows.append(
-            (name, _format(e["value"]), f"{bound} {_format(e['limit'])}",
-             "pass" if e["passed"] else "FAIL")
-        )  # fmt: skip
+    rows = _expectation_rows(metrics["expectations"])
     skip = ("log", "plot", "truncated", "scenario", "passed", "expectations", "end_reason")
     rows += [(k, _format(v), "", "") for k, v in metrics.items() if k not in skip]
     lines = [head, verdict_line, _table(rows)]

@@ -234,6 +234,9 @@ def _axis_values(path: str, i: int, entry: object) -> tuple[str, tuple[Any, ...]
         raise _error(
             path, f"{where}.{sorted(unknown)[0]}", "unknown key; allowed: key, values, range"
         )
+    key = entry.get("key")
+    if not isinstance(key, str) or not key:
+        raise _error(path, f"{where}.key", "must be a dotted scenario key, e.g. \"walk.dt_s\"")
     if ("values" in entry) == ("range" in entry):
         raise _error(
             path, where, "give exactly one of values = [...] or range = [start, stop, step]"
@@ -242,7 +245,7 @@ def _axis_values(path: str, i: int, entry: object) -> tuple[str, tuple[Any, ...]
         values = entry["values"]
         if not isinstance(values, list) or not values:
             raise _error(path, f"{where}.values", "must be a non-empty array")
-        return entry.get("key"), tuple(values)
+        return key, tuple(values)
     r = entry["range"]
     if (
         not isinstance(r, list) or len(r) != 3
@@ -251,7 +254,7 @@ def _axis_values(path: str, i: int, entry: object) -> tuple[str, tuple[Any, ...]
     ):  # fmt: skip
         raise _error(path, f"{where}.range", f"must be [start, stop, step], step > 0, got {r!r}")
     n = int(math.floor((r[1] - r[0]) / r[2] + 1e-9)) + 1
-    return entry.get("key"), tuple(round(r[0] + k * r[2], 9) for k in range(n))
+    return key, tuple(round(r[0] + k * r[2], 9) for k in range(n))
 
 
 def _random_joystick(path: str, data: object) -> Any:
@@ -333,7 +336,7 @@ def load_sweep(path: str | os.PathLike[str]) -> Sweep:
     entries = data.get("axis", [])
     if not isinstance(entries, list):
         raise _error(path, "axis", "must be an array of tables, written [[axis]]")
-    axes = []
+    axes: list[tuple[str, tuple[Any, ...]]] = []
     for i, entry in enumerate(entries):
         key, values = _axis_values(path, i, entry)
         _check_key(path, f"axis[{i}].key", key, base)
