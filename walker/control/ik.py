@@ -11,8 +11,10 @@ warm-started from the previous solution every control period.
 from __future__ import annotations
 
 import math
+from ctypes import c_int
 from dataclasses import dataclass
 
+import daqp
 import mink
 import mujoco
 import numpy as np
@@ -60,6 +62,10 @@ def _se3(
     return mink.SE3(wxyz_xyz=wxyz_xyz)
 
 
+DAMPING = 1e-8
+"""mink's Levenberg-Marquardt damping on every dof."""
+
+
 class LoopIk:
     """mink IK from pelvis and sole targets to joint references.
 
@@ -86,6 +92,53 @@ class LoopIk:
         }
         self.tasks = [self.pelvis_task, *self.sole_tasks.values()]
         self.limits = [mink.ConfigurationLimit(robot.model)]
+        limit = self.limits[0]
+        # The QP that mink.solve_ik builds, with its constant parts made once: the
+        # configuration limit's G = [P; -P] and DAQP's lower bounds and senses.
+        self._nv = robot.model.nv
+        P = limit.projection_matrix if limit.projection_matrix is not None else np.zeros((0, 0))
+        self._G = np.vstack([P, -P])
+        self._blower = np.full(self._G.shape[0], -1e30)
+        self._sense = np.zeros(self._G.shape[0], dtype=c_int)
+        self._dq_max = np.empty(self._nv)
+        self._dq_min = np.empty(self._nv)
+        # The fast path covers what this robot has: hinge limits, no ball joints.
+        self._direct = (
+            solver == "daqp"
+            and limit.projection_matrix is not None
+            and len(limit._ball_qposadr) == 0
+        )
+
+    def _solve_daqp(self, dt_s: float, damping: float) -> np.ndarray:
+        """``mink.solve_ik(config, tasks, dt_s, "daqp", damping, limits=self.limits)``.
+
+        The same QP, term by term as mink assembles it (so the same velocity to the
+        last bit), without rebuilding its constant parts and without the qpsolvers
+        layer: the task residuals are mink's, the joint limits' G is built once, and
+        DAQP is called directly. (mink's ``check_limits`` with ``safety_break=False``
+        only logs at debug level, so it is left out.)
+        """
+        config, nv = self.configuration, self._nv
+        jacobians, errors, mu_total = [], [], 0.0
+        for task in self.tasks:
+            weighted_jacobian, weighted_error, mu = task.compute_qp_residual(config)
+            jacobians.append(weighted_jacobian)
+            errors.append(weighted_error)
+            mu_total += mu
+        W = np.vstack(jacobians)
+        H = W.T @ W
+        c = -(np.concatenate(errors) @ W)
+        H.flat[:: nv + 1] += damping + mu_total
+        limit, q = self.limits[0], config.q
+        mujoco.mj_differentiatePos(limit.model, self._dq_max, 1.0, q, limit.upper)
+        mujoco.mj_differentiatePos(limit.model, self._dq_min, 1.0, limit.lower, q)
+        h = np.hstack(
+            [limit.gain * self._dq_max[limit.indices], limit.gain * self._dq_min[limit.indices]]
+        )
+        x, _, exitflag, _ = daqp.solve(H, c, self._G, h, self._blower, self._sense)
+        if exitflag <= 0:
+            raise mink.NoSolutionFound("daqp")
+        return x / dt_s
 
     def reset(self, qpos: np.ndarray) -> None:
         """Warm start from a full configuration."""
@@ -117,8 +170,12 @@ class LoopIk:
             self.sole_tasks[side].set_target(_se3(pose[:3], pose[3], tilt[0], tilt[1]))
         config = self.configuration
         for _ in range(self.iterations):
-            velocity = mink.solve_ik(
-                config, self.tasks, dt_s, self.solver, damping=1e-8, limits=self.limits
+            velocity = (
+                self._solve_daqp(dt_s, DAMPING)
+                if self._direct
+                else mink.solve_ik(
+                    config, self.tasks, dt_s, self.solver, damping=DAMPING, limits=self.limits
+                )
             )
             config.integrate_inplace(velocity, dt_s)
         data = config.data
