@@ -13,13 +13,13 @@ as the schema (``mcap-protobuf-support``'s ``register_schema``).
 from __future__ import annotations
 
 import json
-import math
 import os
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import IO, Any
 
 import numpy as np
+import orjson
 from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
 from foxglove_schemas_protobuf.Log_pb2 import Log
 from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
@@ -78,25 +78,12 @@ def _json_default(obj: Any) -> Any:
     raise TypeError(f"cannot log a value of type {type(obj).__name__}")
 
 
-def _finite_or_none(obj: Any) -> Any:
-    """Replace NaN and infinities by ``None``: JSON has no token for them."""
-    if isinstance(obj, float | np.floating):
-        return float(obj) if math.isfinite(obj) else None
-    if isinstance(obj, np.ndarray):
-        return _finite_or_none(obj.tolist())
-    if isinstance(obj, Mapping):
-        return {k: _finite_or_none(v) for k, v in obj.items()}
-    if isinstance(obj, list | tuple):
-        return [_finite_or_none(v) for v in obj]
-    return obj
-
-
 def _encode(obj: Any) -> bytes:
-    try:
-        text = json.dumps(obj, allow_nan=False, default=_json_default, separators=(",", ":"))
-    except ValueError:  # a NaN or infinity somewhere: rare, so pay for the walk only then
-        text = json.dumps(_finite_or_none(obj), default=_json_default, separators=(",", ":"))
-    return text.encode()
+    """Compact UTF-8 JSON; NaN and infinities become ``null`` (orjson's rule, and
+    :func:`_finite_or_none`'s); numpy arrays and scalars through :func:`_json_default`
+    (a float32 is widened to the same float64 that ``json`` wrote). Floats are written
+    shortest round-trip, so they read back to the same bits as before."""
+    return orjson.dumps(obj, default=_json_default)
 
 
 class McapLogWriter:
