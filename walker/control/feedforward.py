@@ -39,8 +39,7 @@ class TorqueFeedforward:
         self.kp = self.model.actuator_gainprm[act, 0].copy()
         self.base = np.arange(robot.root_dof, robot.root_dof + 6)
         self.joints = robot.joint_dof
-        self._jacp = np.zeros((3, self.model.nv))
-        self._jacr = np.zeros((3, self.model.nv))
+        self._jac = np.zeros((6, self.model.nv))  # rows: translation, rotation
 
     def torques(
         self, qpos: np.ndarray, qvel: np.ndarray, qacc: np.ndarray, weights: dict[str, float]
@@ -67,8 +66,8 @@ class TorqueFeedforward:
             w = weights.get(side, 0.0)
             if w <= 0.0:
                 continue
-            mujoco.mj_jacSite(m, d, self._jacp, self._jacr, self.robot.sole_site[side])
-            J = np.vstack([self._jacp, self._jacr])
+            J = self._jac
+            mujoco.mj_jacSite(m, d, J[:3], J[3:], self.robot.sole_site[side])
             wrench = np.linalg.solve(J[:, self.base].T, w * base_wrench)
             tau -= J[:, self.joints].T @ wrench
         return tau

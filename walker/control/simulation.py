@@ -194,6 +194,10 @@ class WalkingSimulation:
         self._sensed: _Sensed | None = None
         self._restart_reference = False
         self._qpos_hist: list[np.ndarray] = []
+        self._qvel_prev = np.zeros(self.model.nv)
+        self._polygon_key: tuple[tuple[float, float, float], ...] | None = None
+        self._polygon = np.zeros((0, 2))
+        self._qacc_zero = np.zeros(self.model.nv)
         self._com_ref_vel = np.zeros(3)
         self._last_dcm_error = np.zeros(2)
         self.last_measurement: ZmpMeasurement | None = None
@@ -381,7 +385,12 @@ class WalkingSimulation:
         return ik.error_m, q_ref
 
     def _actuate(self, k: int, q_ref: np.ndarray) -> None:
-        """Stage 5: servo targets (velocity lead, torque feedforward), then the physics."""
+        """Stage 5: servo targets (velocity lead, torque feedforward), then the physics.
+
+        The reference velocity and acceleration difference the last three IK
+        configurations; the previous period's velocity is kept rather than differenced
+        again (the same numbers: the same two configurations).
+        """
         model, robot, dt = self.model, self.robot, self.walk.dt_s
         qpos_ref = self.ik.configuration.q.copy()
         hist = self._qpos_hist
