@@ -331,10 +331,16 @@ class WalkingSimulation:
         """
         if not self.gains.enabled:
             return None
-        polygon = support_polygon(
-            [(soles[s][0], soles[s][1], float(soles[s][3])) for s in SIDES if support.supports(s)],
-            self.robot.sole_size_m,
+        placements = tuple(
+            (float(soles[s][0]), float(soles[s][1]), float(soles[s][3]))
+            for s in SIDES
+            if support.supports(s)
         )
+        # The supporting soles stand still for whole phases: the hull is made once a phase.
+        if placements != self._polygon_key:
+            self._polygon_key = placements
+            self._polygon = support_polygon(placements, self.robot.sole_size_m)
+        polygon = self._polygon
         feet: dict[Side, FootInput] = {
             side: FootInput(
                 meas.feet[side].in_contact,
@@ -398,13 +404,12 @@ class WalkingSimulation:
         if len(hist) > 3:
             hist.pop(0)
         qvel_ref = np.zeros(model.nv)
-        qacc_ref = np.zeros(model.nv)
+        qacc_ref = self._qacc_zero
         if len(hist) >= 2:
             mujoco.mj_differentiatePos(model, qvel_ref, dt, hist[-2], hist[-1])
         if len(hist) == 3:
-            v_prev = np.zeros(model.nv)
-            mujoco.mj_differentiatePos(model, v_prev, dt, hist[-3], hist[-2])
-            qacc_ref = (qvel_ref - v_prev) / dt
+            qacc_ref = (qvel_ref - self._qvel_prev) / dt
+        self._qvel_prev = qvel_ref
         servo_target = q_ref + self.velocity_lead_s * qvel_ref[robot.joint_dof]
         if self.feedforward is not None:
             weights_ahead = support_weights(

@@ -181,32 +181,37 @@ class Stabilizer:
         g = self.gains
         p_cmd = zmp_planned + g.dcm_gain * dcm_error
         p_cmd = project_into_polygon(p_cmd, polygon, g.polygon_margin_m)
-        shift = None if zmp_measured is None else p_cmd - zmp_measured
+        # Per-foot arithmetic on plain floats (numpy costs ~1 us per op on 2-vectors);
+        # each line is the same IEEE operation as its vector form.
+        shift = None
+        if zmp_measured is not None:
+            shift = (float(p_cmd[0] - zmp_measured[0]), float(p_cmd[1] - zmp_measured[1]))
+        limit, T_v, D = g.max_ankle_offset_rad, g.return_time_s, g.damping_nms
         for side, foot in feet.items():
-            contact, fz, cop, yaw = (
-                foot.in_contact,
-                foot.normal_force_n,
-                foot.cop_world_xy,
-                foot.sole_yaw_rad,
-            )
             off = self.offsets[side]
-            rate = -off / g.return_time_s
-            if g.ankle_damping and contact and shift is not None and np.all(np.isfinite(cop)):
-                target = cop + shift
-                err_world = target - cop
-                c, s = math.cos(yaw), math.sin(yaw)
-                err_x = c * err_world[0] + s * err_world[1]
-                err_y = -s * err_world[0] + c * err_world[1]
-                rate = rate + np.array([fz * err_x, -fz * err_y]) / g.damping_nms
-            off += rate * dt_s
-            np.clip(off, -g.max_ankle_offset_rad, g.max_ankle_offset_rad, out=off)
+            o0, o1 = float(off[0]), float(off[1])
+            r0, r1 = -o0 / T_v, -o1 / T_v
+            cop = foot.cop_world_xy
+            if g.ankle_damping and foot.in_contact and shift is not None:
+                c0, c1 = float(cop[0]), float(cop[1])
+                if math.isfinite(c0) and math.isfinite(c1):
+                    fz, yaw = foot.normal_force_n, foot.sole_yaw_rad
+                    e0 = (c0 + shift[0]) - c0
+                    e1 = (c1 + shift[1]) - c1
+                    c, s = math.cos(yaw), math.sin(yaw)
+                    err_x = c * e0 + s * e1
+                    err_y = -s * e0 + c * e1
+                    r0 = r0 + (fz * err_x) / D
+                    r1 = r1 + (-fz * err_y) / D
+            off[0] = min(max(o0 + r0 * dt_s, -limit), limit)
+            off[1] = min(max(o1 + r1 * dt_s, -limit), limit)
         dz = self.height_difference_m
         dz_rate = -dz / g.force_return_time_s
         if g.force_difference and desired_force_n is not None:
             measured = feet["left"].normal_force_n - feet["right"].normal_force_n
             desired = desired_force_n["left"] - desired_force_n["right"]
             dz_rate += (measured - desired) / g.force_damping_ns_m
-        dz = float(np.clip(dz + dz_rate * dt_s, -g.max_height_offset_m, g.max_height_offset_m))
+        dz = min(max(float(dz + dz_rate * dt_s), -g.max_height_offset_m), g.max_height_offset_m)
         self.height_difference_m = dz
         return StabilizerOutput(
             p_cmd,
