@@ -25,7 +25,13 @@ import mujoco
 import walker
 from walker.control.episode import Push
 from walker.control.records import ControlPeriod, EndReason, EpisodeEnd
-from walker.logs.scene import marker_entities, robot_bodies, robot_entities, robot_geoms
+from walker.logs.scene import (
+    FrameTransformsBuffer,
+    marker_entities,
+    robot_bodies,
+    robot_entities,
+    robot_geoms,
+)
 from walker.logs.writer import McapLogWriter
 from walker.model import JOINT_NAMES, SIDES, RobotModel
 from walker.planning.footsteps import StepClip, WalkParameters
@@ -161,6 +167,7 @@ class EpisodeLog:
         self._data = data
         self.bodies = robot_bodies(robot)
         self.body_names = [robot.model.body(b).name for b in self.bodies]
+        self._tf = FrameTransformsBuffer("world", self.body_names)
         self.geoms = robot_geoms(robot)
         self._periods = 0
         self._pattern: Pattern | None = None
@@ -227,13 +234,8 @@ class EpisodeLog:
     # ------------------------------------------------------------------ helpers
     def _transforms(self, record: ControlPeriod) -> None:
         d = self._data
-        self.writer.transforms(
-            record.t_s,
-            (
-                ("world", name, d.xpos[b], d.xquat[b])
-                for b, name in zip(self.bodies, self.body_names, strict=True)
-            ),
-        )
+        message = self._tf.fill(record.t_s, d.xpos[self.bodies], d.xquat[self.bodies])
+        self.writer.transforms_message(record.t_s, message)
 
     def _markers(self, record: ControlPeriod) -> None:
         assert self._pattern is not None

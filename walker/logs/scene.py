@@ -102,6 +102,39 @@ def frame_transforms(
     )
 
 
+class FrameTransformsBuffer:
+    """One ``foxglove.FrameTransforms`` message for a fixed list of frames, refilled in
+    place: the same message as :func:`frame_transforms` gives, without building a
+    dozen sub-messages each time (the log sends ``/tf`` at 50 Hz).
+
+    Args:
+        parent: The parent frame of every transform.
+        children: The child frame ids, in the order of the rows given to :meth:`fill`.
+    """
+
+    def __init__(self, parent: str, children: Sequence[str]) -> None:
+        self.message = FrameTransforms(
+            transforms=[
+                FrameTransform(parent_frame_id=str(parent), child_frame_id=str(child))
+                for child in children
+            ]
+        )
+        self._transforms = list(self.message.transforms)
+
+    def fill(self, t: float, positions: np.ndarray, quats_wxyz: np.ndarray) -> FrameTransforms:
+        """The message at ``t`` with one pose per child: positions (N, 3), m, and
+        MuJoCo quaternions (N, 4), ``w, x, y, z``."""
+        ns = log_time_ns(t)
+        for tf, (px, py, pz), (w, x, y, z) in zip(
+            self._transforms, positions.tolist(), quats_wxyz.tolist(), strict=True
+        ):
+            tf.timestamp.FromNanoseconds(ns)
+            tr, rot = tf.translation, tf.rotation
+            tr.x, tr.y, tr.z = px, py, pz
+            rot.x, rot.y, rot.z, rot.w = x, y, z, w
+        return self.message
+
+
 def scene_update(entities: Iterable[SceneEntity]) -> SceneUpdate:
     """A ``foxglove.SceneUpdate`` that adds (or replaces, by id) ``entities``."""
     return SceneUpdate(entities=list(entities))

@@ -131,6 +131,7 @@ class McapLogWriter:
                 topic=topic, message_encoding="protobuf", schema_id=schema_id
             )
         self._joint_names: tuple[str, ...] | None = None
+        self._joint_names_given: tuple[str, ...] | None = None
         self._sequence = 0
         self._last_time_ns = 0
         self._writer.add_metadata(METADATA_NAME, {str(k): str(v) for k, v in metadata.items()})
@@ -243,13 +244,19 @@ class McapLogWriter:
         Raises:
             ValueError: The names differ from the first call's, or a length differs.
         """
-        names = tuple(str(n) for n in names)
+        given = names
+        if names is self._joint_names_given:  # the same tuple as before: checked then
+            names = self._joint_names
+        else:
+            names = tuple(str(n) for n in names)
         if self._joint_names is None:
             if not self._closed:
                 self._register_json(TOPIC_JOINTS, joints_schema(names))
             self._joint_names = names
         elif names != self._joint_names:
             raise ValueError(f"joint names changed from {self._joint_names} to {names}")
+        if isinstance(given, tuple):
+            self._joint_names_given = given
         values = {}
         for key, column in (("q", q), ("q_ref", q_ref), ("tau", tau)):
             array = np.asarray(column, dtype=float).tolist()
@@ -282,6 +289,11 @@ class McapLogWriter:
                 Quaternions are MuJoCo's ``w, x, y, z``.
         """
         self._write(TOPIC_TF, t, frame_transforms(t, frames))
+
+    def transforms_message(self, t: float, message: FrameTransforms) -> None:
+        """Log a ready ``foxglove.FrameTransforms`` on ``/tf`` (see
+        :class:`~walker.logs.scene.FrameTransformsBuffer`)."""
+        self._write(TOPIC_TF, t, message)
 
     def robot(self, t: float, entities: Iterable[Any]) -> None:
         """Log the robot's geometry (:func:`robot_entities`) on ``/robot``."""
