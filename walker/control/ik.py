@@ -163,11 +163,14 @@ class LoopIk:
         Returns:
             The joint references, the CoM of the IK configuration and the IK error.
         """
-        self.pelvis_task.set_target(_se3(pelvis_world, pelvis_yaw_rad))
+        # FrameTask.set_target stores a copy; these SE3s are fresh, so they are stored.
+        self.pelvis_task.transform_target_to_world = _se3(pelvis_world, pelvis_yaw_rad)
         for side in SIDES:
             pose = soles[side]
             tilt = pose[4:6] if len(pose) >= 6 else (0.0, 0.0)
-            self.sole_tasks[side].set_target(_se3(pose[:3], pose[3], tilt[0], tilt[1]))
+            self.sole_tasks[side].transform_target_to_world = _se3(
+                pose[:3], pose[3], tilt[0], tilt[1]
+            )
         config = self.configuration
         for _ in range(self.iterations):
             velocity = (
