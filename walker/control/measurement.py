@@ -130,8 +130,16 @@ class ZmpSensors:
 
     @staticmethod
     def _combine(items: list[tuple[float, np.ndarray]]) -> np.ndarray | None:
+        """The force-weighted mean of the points, on floats: for one or two feet the
+        same sums, in the same order, as numpy's reduction over the rows."""
         if not items:
             return None
-        weights = np.array([w for w, _ in items])
-        points = np.array([p for _, p in items])
-        return (weights[:, None] * points).sum(axis=0) / weights.sum()
+        (w, p), *rest = items
+        w = float(w)
+        sw, sx, sy = w, w * float(p[0]), w * float(p[1])
+        for w_k, p_k in rest:
+            w_k = float(w_k)
+            sw += w_k
+            sx += w_k * float(p_k[0])
+            sy += w_k * float(p_k[1])
+        return np.array([sx / sw, sy / sw])
