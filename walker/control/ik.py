@@ -18,6 +18,8 @@ import daqp
 import mink
 import mujoco
 import numpy as np
+from mink import constants as mink_constants
+from mink.configuration import _native as mink_native
 
 from walker.model import PELVIS_BODY, SIDES, SOLE_SITE, RobotModel
 
@@ -102,12 +104,30 @@ class LoopIk:
         self._sense = np.zeros(self._G.shape[0], dtype=c_int)
         self._dq_max = np.empty(self._nv)
         self._dq_min = np.empty(self._nv)
-        # The fast path covers what this robot has: hinge limits, no ball joints.
+        # The fast path covers what this robot has: hinge limits, no ball joints, and
+        # mink's compiled Lie-group operations.
         self._direct = (
             solver == "daqp"
             and limit.projection_matrix is not None
             and len(limit._ball_qposadr) == 0
+            and mink_native is not None
         )
+        # Per task: its frame's id, Jacobian function and (persistent) pose rows.
+        data = self.configuration.data
+        self._frames = []
+        for task in self.tasks:
+            kind = task.frame_type
+            frame_id = self.configuration._resolve_frame_id(task.frame_name, kind)
+            self._frames.append(
+                (
+                    task,
+                    frame_id,
+                    mink_constants.FRAME_TO_JAC_FUNC[kind],
+                    getattr(data, mink_constants.FRAME_TO_POS_ATTR[kind])[frame_id],
+                    getattr(data, mink_constants.FRAME_TO_XMAT_ATTR[kind])[frame_id],
+                )
+            )
+        self._jac_world = np.empty((6, self._nv))
 
     def _solve_daqp(self, dt_s: float, damping: float) -> np.ndarray:
         """``mink.solve_ik(config, tasks, dt_s, "daqp", damping, limits=self.limits)``.
@@ -120,8 +140,17 @@ class LoopIk:
         """
         config, nv = self.configuration, self._nv
         jacobians, errors, mu_total = [], [], 0.0
-        for task in self.tasks:
-            weighted_jacobian, weighted_error, mu = task.compute_qp_residual(config)
+        model, data, jac = config.model, config.data, self._jac_world
+        for task, frame_id, jac_function, xpos, xmat in self._frames:
+            # FrameTask.compute_qp_residual, its native path step by step.
+            frame = mink_native.xmat_xpos_to_wxyz_xyz(xmat, xpos)
+            jac_function(model, data, jac[:3], jac[3:], frame_id)
+            jac_local = mink_native.se3_rotation_adjoint_from_xmat(xmat) @ jac
+            target = task.transform_target_to_world.wxyz_xyz
+            error = mink_native.se3_rminus(target, frame)
+            T_tb = mink_native.se3_inverse_multiply(target, frame)
+            jacobian = -mink_native.se3_jlog(T_tb) @ jac_local
+            weighted_jacobian, weighted_error, mu = task._weighted_residual(error, jacobian)
             jacobians.append(weighted_jacobian)
             errors.append(weighted_error)
             mu_total += mu
