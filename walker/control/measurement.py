@@ -79,16 +79,17 @@ class ZmpSensors:
         m = robot.model
         self.foot_mass_kg = {s: float(m.body_mass[robot.foot_body[s]]) for s in SIDES}
         self.gravity = np.array(m.opt.gravity)
+        self._gravity = tuple(float(g) for g in self.gravity)
+        self._contact_adr = {s: robot.sensor[CONTACT_SENSOR[s]] for s in SIDES}
 
     def measure(self, data: mujoco.MjData) -> ZmpMeasurement:
         """Measure the ZMP; ``data`` must have its sensors computed (after mj_step)."""
-        robot = self.robot
         feet: dict[str, FootMeasurement] = {}
         for side in SIDES:
-            contact = robot.sensor_data(data, CONTACT_SENSOR[side])
+            adr, dim = self._contact_adr[side]
+            contact = data.sensordata[adr : adr + dim]
             found = contact[0] > 0
-            reaction = -contact[1:4]
-            fz = float(reaction[2]) if found else 0.0
+            fz = -float(contact[3]) if found else 0.0  # the ground reaction's z
             cop = contact[7:9].copy() if found and fz > 0 else np.full(2, np.nan)
             ft_fz, ft_cop = self._ft_cop(data, side)
             feet[side] = FootMeasurement(fz > self.threshold_n, fz, cop, ft_fz, ft_cop)
@@ -111,21 +112,23 @@ class ZmpSensors:
         p_world_ankle = data.site_xpos[site]
         force_on_foot = R @ robot.sensor_data(data, FORCE_SENSOR[side])
         torque_on_foot = R @ robot.sensor_data(data, TORQUE_SENSOR[side])
-        # Ground reaction = -(parent wrench) - foot weight (quasi-static foot).
+        # Ground reaction = -(parent wrench) - foot weight (quasi-static foot); on
+        # floats, component by component as the vector form computes them.
         body = robot.foot_body[side]
-        weight = self.foot_mass_kg[side] * self.gravity
-        r_com = data.xipos[body] - p_world_ankle
-        force = -force_on_foot - weight
+        mass, (gx, gy, gz) = self.foot_mass_kg[side], self._gravity
+        ax, ay, d = (float(v) for v in p_world_ankle)  # d: ankle height above z = 0
+        cx, cy, _ = data.xipos[body].tolist()
+        fx, fy, fz = force_on_foot.tolist()
+        tx, ty, _ = torque_on_foot.tolist()
+        fx, fy, fz = -fx - mass * gx, -fy - mass * gy, -fz - mass * gz
         # r_com x weight, with weight = (0, 0, w_z) (gravity along -z).
-        wz = float(weight[2])
-        torque = -torque_on_foot - np.array([r_com[1] * wz, -r_com[0] * wz, 0.0])
-        fz = float(force[2])
+        wz = mass * gz
+        torque_x = -tx - (cy - ay) * wz
+        torque_y = -ty - (-(cx - ax) * wz)
         if fz <= self.threshold_n:
             return fz, np.full(2, np.nan)
-        # Height of the ankle above the floor plane z = 0.
-        d = float(p_world_ankle[2])
-        px = p_world_ankle[0] + (-torque[1] - force[0] * d) / fz
-        py = p_world_ankle[1] + (torque[0] - force[1] * d) / fz
+        px = ax + (-torque_y - fx * d) / fz
+        py = ay + (torque_x - fy * d) / fz
         return fz, np.array([px, py])
 
     @staticmethod
