@@ -151,7 +151,15 @@ class Stabilizer:
         self, com_meas: np.ndarray, vel_meas: np.ndarray, com_ref: np.ndarray, vel_ref: np.ndarray
     ) -> np.ndarray:
         """:math:`\\xi_{meas} - \\xi_{ref}` in the ground plane, shape (2,)."""
-        return (com_meas[:2] - com_ref[:2]) + (vel_meas[:2] - vel_ref[:2]) / self.omega
+        w = self.omega
+        return np.array(
+            [
+                (float(com_meas[0]) - float(com_ref[0]))
+                + (float(vel_meas[0]) - float(vel_ref[0])) / w,
+                (float(com_meas[1]) - float(com_ref[1]))
+                + (float(vel_meas[1]) - float(vel_ref[1])) / w,
+            ]
+        )
 
     def update(
         self,

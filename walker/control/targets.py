@@ -15,7 +15,7 @@ import mujoco
 import numpy as np
 
 from walker.control.measurement import ZmpMeasurement
-from walker.control.multibody import MultibodyZmp, pelvis_yaw
+from walker.control.multibody import MultibodyZmp
 from walker.control.records import SupportPhase
 from walker.model import SIDES, RobotModel
 from walker.planning.pattern import Pattern
@@ -56,7 +56,9 @@ def body_targets(
     """
     s = pattern.sampled
     k = min(k, len(pattern.t) - 1)
-    yaw = float(pelvis_yaw(s.left_foot[k : k + 1, 3], s.right_foot[k : k + 1, 3])[0])
+    # pelvis_yaw on one sample, on floats (Python's float % is numpy's remainder).
+    left_yaw, right_yaw = float(s.left_foot[k, 3]), float(s.right_foot[k, 3])
+    yaw = left_yaw + 0.5 * ((right_yaw - left_yaw + math.pi) % (2.0 * math.pi) - math.pi)
     c, si = math.cos(yaw), math.sin(yaw)
     offset = multibody.com_in_pelvis_m
     pelvis = np.array(
@@ -100,9 +102,9 @@ def support_weights(pattern: Pattern, k: int) -> dict[str, float]:
     / |r_L - r_R|^2`, clipped to [0, 1].
     """
     k = min(k, len(pattern.t) - 1)
-    phase = SupportPhase(int(pattern.sampled.support[k]))
-    if phase is not SupportPhase.DOUBLE:
-        share = 1.0 if phase is SupportPhase.LEFT else 0.0
+    code = int(pattern.sampled.support[k])
+    if code != SupportPhase.DOUBLE:
+        share = 1.0 if code == SupportPhase.LEFT else 0.0
         return {"left": share, "right": 1.0 - share}
     left = pattern.sampled.left_foot[k, :2]
     right = pattern.sampled.right_foot[k, :2]
