@@ -34,11 +34,15 @@ class SupportPhase(enum.IntEnum):
     @property
     def label(self) -> str:
         """``"double"``, ``"left"`` or ``"right"`` (the log's ``support`` field)."""
-        return self.name.lower()
+        return _LABELS[self]
 
     def supports(self, side: Side) -> bool:
         """Whether the plan has ``side`` on the ground in this phase."""
-        return self is SupportPhase.DOUBLE or self.label == side
+        return self is SupportPhase.DOUBLE or _LABELS[self] == side
+
+
+# Read every control period: made once rather than from the member's name each time.
+_LABELS = {phase: phase.name.lower() for phase in SupportPhase}
 
 
 class EndReason(enum.Enum):

@@ -468,11 +468,12 @@ class WalkingSimulation:
             ``(reason, detail)``, or ``None`` while the robot walks on.
         """
         d, robot = self.data, self.robot
-        if not np.all(np.isfinite(d.qpos)) or not np.all(np.isfinite(d.qvel)):
+        if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
             return EndReason.DIVERGENCE, "the physics state became NaN"
-        z = float(d.xpos[robot.pelvis_body][2])
-        up = d.xmat[robot.pelvis_body].reshape(3, 3)[:, 2]
-        tilt = math.acos(max(-1.0, min(1.0, float(up[2]))))
+        body = robot.pelvis_body
+        z = float(d.xpos[body, 2])
+        up_z = float(d.xmat[body, 8])  # R[2, 2]: the pelvis z axis' world z
+        tilt = math.acos(max(-1.0, min(1.0, up_z)))
         if z < self.loop.fall_height_m:
             return EndReason.FALL, f"pelvis height {z:.3f} m < {self.loop.fall_height_m} m"
         if tilt > self.loop.fall_tilt_rad:
