@@ -66,6 +66,8 @@ METADATA_NAME = "walker"
 _CHUNK_SIZE_BYTES = 128 * 1024
 
 
+_STATE_REQUIRED = frozenset(STATE_REQUIRED_FIELDS)
+
 # JSON encoding helpers
 
 
@@ -188,11 +190,12 @@ class McapLogWriter:
         Raises:
             ValueError: A required field is missing, or a field is not in the schema.
         """
-        missing = [k for k in STATE_REQUIRED_FIELDS if k not in rec]
-        if missing:
-            raise ValueError(f"state record lacks {', '.join(missing)}")
-        unknown = sorted(set(rec) - STATE_FIELDS)
-        if unknown:
+        keys = rec.keys()
+        if not (keys >= _STATE_REQUIRED and keys <= STATE_FIELDS):  # one test when valid
+            missing = [k for k in STATE_REQUIRED_FIELDS if k not in rec]
+            if missing:
+                raise ValueError(f"state record lacks {', '.join(missing)}")
+            unknown = sorted(set(rec) - STATE_FIELDS)
             raise ValueError(f"state record has fields the schema lacks: {', '.join(unknown)}")
         message = dict(rec)
         for key, flag in OPTIONAL_VECTOR_FIELDS:
@@ -257,13 +260,14 @@ class McapLogWriter:
             raise ValueError(f"joint names changed from {self._joint_names} to {names}")
         if isinstance(given, tuple):
             self._joint_names_given = given
-        values = {}
+        n = len(names)
+        message: dict[str, Any] = {"t": float(t), "names": list(names)}
         for key, column in (("q", q), ("q_ref", q_ref), ("tau", tau)):
             array = np.asarray(column, dtype=float).tolist()
-            if len(array) != len(names):
-                raise ValueError(f"{key} has {len(array)} values for {len(names)} joints")
-            values[key] = dict(zip(names, array, strict=True))
-        self._write(TOPIC_JOINTS, t, {"t": float(t), "names": list(names), **values})
+            if len(array) != n:
+                raise ValueError(f"{key} has {len(array)} values for {n} joints")
+            message[key] = dict(zip(names, array, strict=True))
+        self._write(TOPIC_JOINTS, t, message)
 
     def event(self, t: float, kind: str, detail: str) -> None:
         """Log a discrete event (``"start"``, ``"fall"``, ``"end"``, ...).
