@@ -21,6 +21,7 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 import mujoco
+import numpy as np
 
 import walker
 from walker.control.episode import Push
@@ -44,6 +45,10 @@ TF_EVERY = 4
 MARKERS_EVERY = 20
 """Log the footstep, ZMP, CoM and support markers on ``/markers`` every this many
 periods (10 Hz)."""
+BATCH_PERIODS = 20
+"""Encode the control periods this many at a time (0.1 s at 5 ms): see
+:meth:`EpisodeLog.period`. A process killed outright loses these besides the
+writer's unfinished chunk."""
 ROBOT_EVERY = 200
 """Log the robot's geometry on ``/robot`` every this many periods (1 s), besides the
 start: a viewer that seeks shows the robot again within a second."""
@@ -170,11 +175,13 @@ class EpisodeLog:
         self._tf = FrameTransformsBuffer("world", self.body_names)
         self.geoms = robot_geoms(robot)
         self._periods = 0
+        self._pending: list[tuple[ControlPeriod, tuple[np.ndarray, np.ndarray] | None]] = []
         self._pattern: Pattern | None = None
         self._t_latest_s = 0.0
 
     def start(self, t_s: float, name: str, pattern: Pattern) -> None:
         """The robot's geometry, the ``start`` event and the initial footstep plan."""
+        self._write_pending()
         self._pattern = pattern
         self._t_latest_s = float(t_s)
         self.writer.robot(t_s, robot_entities(self.geoms, t_s))
@@ -184,17 +191,43 @@ class EpisodeLog:
     # ------------------------------------------------------------------ EpisodeRecorder
     def command(self, t_s: float, command: WalkParameters | None) -> None:
         """Log a ``command`` event."""
+        self._write_pending()
         self.writer.event(t_s, "command", describe_command(command))
 
     def push(self, t_s: float, push: Push) -> None:
         """Log a ``push`` event."""
+        self._write_pending()
         self.writer.event(t_s, "push", describe_push(push))
 
     def period(self, record: ControlPeriod) -> None:
-        """Log a control period: state and joints, and regeneration, poses and markers."""
-        w, t = self.writer, record.t_s
+        """Log a control period: state and joints, and regeneration, poses and markers.
+
+        Periods are encoded :data:`BATCH_PERIODS` at a time (and before any event or
+        the close), in order, so the file is the same as one written period by period:
+        the encoding runs in one stretch instead of between the controller's stages,
+        which keeps both in the processor's caches. What the period reads from the
+        live simulation (its clock, the body poses of ``/tf``) is taken now.
+        """
         # The period ends at the simulation's clock now (unless MuJoCo reset it).
-        self._t_latest_s = max(self._t_latest_s, t, float(self._data.time))
+        self._t_latest_s = max(self._t_latest_s, record.t_s, float(self._data.time))
+        poses = None
+        if (self._periods + len(self._pending)) % TF_EVERY == 0:
+            d = self._data
+            poses = (d.xpos[self.bodies], d.xquat[self.bodies])  # copies (indexed)
+        self._pending.append((record, poses))
+        if len(self._pending) >= BATCH_PERIODS:
+            self._write_pending()
+
+    def _write_pending(self) -> None:
+        """Encode the periods held back, in order."""
+        pending, self._pending = self._pending, []
+        for record, poses in pending:
+            self._write_period(record, poses)
+
+    def _write_period(
+        self, record: ControlPeriod, poses: tuple[np.ndarray, np.ndarray] | None
+    ) -> None:
+        w, t = self.writer, record.t_s
         w.state(state_message(record))
         w.joints(t, JOINT_NAMES, record.q_rad, record.q_ref_rad, record.tau_nm)
         regeneration = record.regeneration
@@ -209,8 +242,8 @@ class EpisodeLog:
                 "regenerate",
                 f"{len(steps)} steps in {regeneration.total_ms:.1f} ms",
             )
-        if self._periods % TF_EVERY == 0:
-            self._transforms(record)
+        if poses is not None:
+            w.transforms_message(t, self._tf.fill(t, *poses))
         if self._periods % MARKERS_EVERY == 0:
             self._markers(record)
         if self._periods % ROBOT_EVERY == 0 and self._periods > 0:
@@ -223,6 +256,7 @@ class EpisodeLog:
         Stamped at ``end.t_s``, or at the end of the last period logged when that is
         later (a clock reset before the episode was ended).
         """
+        self._write_pending()
         t_s = max(float(end.t_s), self._t_latest_s)
         if end.reason in (EndReason.FALL, EndReason.DIVERGENCE):
             self.writer.event(t_s, end.reason.value, end.detail)
@@ -232,11 +266,6 @@ class EpisodeLog:
         self.writer.event(t_s, "end", detail)
 
     # ------------------------------------------------------------------ helpers
-    def _transforms(self, record: ControlPeriod) -> None:
-        d = self._data
-        message = self._tf.fill(record.t_s, d.xpos[self.bodies], d.xquat[self.bodies])
-        self.writer.transforms_message(record.t_s, message)
-
     def _markers(self, record: ControlPeriod) -> None:
         assert self._pattern is not None
         upcoming = [
@@ -256,5 +285,7 @@ class EpisodeLog:
         self.writer.markers(record.t_s, entities)
 
     def close(self) -> None:
-        """Write the summary and footer; idempotent."""
+        """Write the periods held back, the summary and the footer; idempotent."""
+        if not self.writer.closed:
+            self._write_pending()
         self.writer.close()
