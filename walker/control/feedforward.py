@@ -59,8 +59,8 @@ class TorqueFeedforward:
         d.qpos[:] = qpos
         d.qvel[:] = qvel
         d.qacc[:] = qacc
-        mujoco.mj_inverse(m, d)
-        tau = d.qfrc_inverse[self.joints].copy()
+        mujoco.mj_inverseSkip(m, d, mujoco.mjtStage.mjSTAGE_NONE, 1)  # no sensors: unread
+        tau = d.qfrc_inverse[self.joints]  # an indexed copy
         base_wrench = d.qfrc_inverse[self.base]
         for side in SIDES:
             w = weights.get(side, 0.0)
