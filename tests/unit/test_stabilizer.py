@@ -256,3 +256,21 @@ def test_swing_sole_correction_lifts_a_sole_below_its_target(robot, dz_m: float)
     before = abs(correction.correction["right"][2])
     correction.update(DT_S, SupportPhase.LEFT, soles, airborne, np.array([0.05, 0.0]), data)
     assert abs(correction.correction["right"][2]) < before
+
+
+def test_cached_projection_is_project_into_polygon() -> None:
+    """The stabilizer's per-polygon cache gives project_into_polygon's result exactly."""
+    from walker.control.stabilizer import _PolygonProjection
+    from walker.planning.geometry import support_polygon
+
+    rng = np.random.default_rng(11)
+    project = _PolygonProjection()
+    for _ in range(200):
+        soles = [tuple(rng.uniform(-0.2, 0.2, 2)) + (rng.uniform(-0.5, 0.5),)]
+        if rng.random() < 0.5:
+            soles.append(tuple(rng.uniform(-0.2, 0.2, 2)) + (rng.uniform(-0.5, 0.5),))
+        polygon = support_polygon(soles, (0.2, 0.1))
+        for _ in range(5):
+            point = rng.uniform(-0.4, 0.4, 2)
+            expected = project_into_polygon(point, polygon, MARGIN_M)
+            np.testing.assert_array_equal(project(point, polygon, MARGIN_M), expected)

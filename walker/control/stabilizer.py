@@ -127,6 +127,54 @@ class StabilizerOutput:
     height_offsets: dict[str, float]
 
 
+class _PolygonProjection:
+    """:func:`~walker.planning.geometry.project_into_polygon`, with the work that
+    depends on the polygon alone (its vertices moved towards the centroid, its edges)
+    done once per polygon: the support polygon stays the same for a whole phase.
+    The arithmetic is that function's, line for line, so the result is the same."""
+
+    def __init__(self) -> None:
+        self._key: tuple[bytes, float] | None = None
+        self._poly: list[tuple[float, float]] = []
+        self._edges: list[tuple[float, float]] = []
+
+    def __call__(self, point: np.ndarray, polygon: np.ndarray, margin_m: float) -> np.ndarray:
+        if len(polygon) < 3:
+            return project_into_polygon(point, polygon, margin_m)
+        key = (np.ascontiguousarray(polygon, dtype=float).tobytes(), margin_m)
+        if key != self._key:
+            verts = polygon.tolist()
+            cx = sum(v[0] for v in verts) / len(verts)
+            cy = sum(v[1] for v in verts) / len(verts)
+            poly = []
+            for vx, vy in verts:
+                dx, dy = cx - vx, cy - vy
+                n = math.hypot(dx, dy)
+                f = min(margin_m / n, 0.9) if n > 0 else 0.0
+                poly.append((vx + f * dx, vy + f * dy))
+            self._edges = [
+                (poly[(i + 1) % len(poly)][0] - vx, poly[(i + 1) % len(poly)][1] - vy)
+                for i, (vx, vy) in enumerate(poly)
+            ]
+            self._poly, self._key = poly, key
+        poly, edges = self._poly, self._edges
+        px, py = float(point[0]), float(point[1])
+        if all(
+            ex * (py - vy) - ey * (px - vx) >= 0.0
+            for (vx, vy), (ex, ey) in zip(poly, edges, strict=True)
+        ):
+            return np.array([px, py])
+        best, best_d = (px, py), math.inf
+        for (vx, vy), (ex, ey) in zip(poly, edges, strict=True):
+            t = ((px - vx) * ex + (py - vy) * ey) / max(ex * ex + ey * ey, 1e-12)
+            t = min(max(t, 0.0), 1.0)
+            qx, qy = vx + t * ex, vy + t * ey
+            dist = math.hypot(px - qx, py - qy)
+            if dist < best_d:
+                best, best_d = (qx, qy), dist
+        return np.array(best)
+
+
 class Stabilizer:
     """DCM feedback with ankle damping control.
 
@@ -140,6 +188,7 @@ class Stabilizer:
         self.omega = omega
         self.offsets = {"left": np.zeros(2), "right": np.zeros(2)}
         self.height_difference_m = 0.0
+        self._project = _PolygonProjection()
 
     def reset(self) -> None:
         """Zero the ankle and height offsets."""
@@ -188,7 +237,7 @@ class Stabilizer:
         """
         g = self.gains
         p_cmd = zmp_planned + g.dcm_gain * dcm_error
-        p_cmd = project_into_polygon(p_cmd, polygon, g.polygon_margin_m)
+        p_cmd = self._project(p_cmd, polygon, g.polygon_margin_m)
         # Per-foot arithmetic on plain floats (numpy costs ~1 us per op on 2-vectors);
         # each line is the same IEEE operation as its vector form.
         shift = None
