@@ -68,6 +68,24 @@ DAMPING = 1e-8
 """mink's Levenberg-Marquardt damping on every dof."""
 
 
+def _write_pose(
+    wxyz_xyz: np.ndarray, position: np.ndarray, yaw_rad: float, roll_rad: float, pitch_rad: float
+) -> None:
+    """:func:`_se3`'s quaternion and position, written into an SE3's array."""
+    cr, sr = math.cos(0.5 * roll_rad), math.sin(0.5 * roll_rad)
+    cp, sp = math.cos(0.5 * pitch_rad), math.sin(0.5 * pitch_rad)
+    cy, sy = math.cos(0.5 * yaw_rad), math.sin(0.5 * yaw_rad)
+    wxyz_xyz[:] = (
+        cy * cp * cr + sy * sp * sr,
+        cy * cp * sr - sy * sp * cr,
+        cy * sp * cr + sy * cp * sr,
+        sy * cp * cr - cy * sp * sr,
+        position[0],
+        position[1],
+        position[2],
+    )
+
+
 class LoopIk:
     """mink IK from pelvis and sole targets to joint references.
 
@@ -93,6 +111,8 @@ class LoopIk:
             for side in SIDES
         }
         self.tasks = [self.pelvis_task, *self.sole_tasks.values()]
+        for task in self.tasks:
+            task.set_target(mink.SE3.identity())
         self.limits = [mink.ConfigurationLimit(robot.model)]
         limit = self.limits[0]
         # The QP that mink.solve_ik builds, with its constant parts made once: the
@@ -192,14 +212,17 @@ class LoopIk:
         Returns:
             The joint references, the CoM of the IK configuration and the IK error.
         """
-        # FrameTask.set_target stores a copy; these SE3s are fresh, so they are stored.
-        self.pelvis_task.transform_target_to_world = _se3(pelvis_world, pelvis_yaw_rad)
+        # Each task keeps one target SE3, rewritten in place (FrameTask.set_target
+        # would store a copy of a fresh one): mink reads only its wxyz_xyz.
+        target = self.pelvis_task.transform_target_to_world
+        assert target is not None  # set in __init__
+        _write_pose(target.wxyz_xyz, pelvis_world, pelvis_yaw_rad, 0.0, 0.0)
         for side in SIDES:
             pose = soles[side]
-            tilt = pose[4:6] if len(pose) >= 6 else (0.0, 0.0)
-            self.sole_tasks[side].transform_target_to_world = _se3(
-                pose[:3], pose[3], tilt[0], tilt[1]
-            )
+            roll, pitch = (pose[4], pose[5]) if len(pose) >= 6 else (0.0, 0.0)
+            target = self.sole_tasks[side].transform_target_to_world
+            assert target is not None  # set in __init__
+            _write_pose(target.wxyz_xyz, pose, pose[3], roll, pitch)
         config = self.configuration
         for _ in range(self.iterations):
             velocity = (
