@@ -25,6 +25,7 @@ SWING_CORRECTION_MAX = np.array([0.01, 0.01, 0.005, 0.02, 0.02])
 """Bounds of the swing-sole correction: x, y, z (m), roll, pitch (rad)."""
 SWING_CORRECTION_RELEASE_S = 0.05
 """Time constant with which the correction decays once the sole is down, s."""
+_MAX = SWING_CORRECTION_MAX.tolist()
 
 
 @dataclass(frozen=True)
@@ -167,22 +168,29 @@ class SwingSoleCorrection:
         for side in SIDES:
             swinging = not support.supports(side)
             corr = self.correction[side]
+            values = corr.tolist()
             if swinging and not pushed and not meas.feet[side].in_contact and tau > 0:
                 site = self.robot.sole_site[side]
-                R = data.site_xmat[site].reshape(3, 3)
-                yaw = float(soles[side][3])
+                R = data.site_xmat[site]  # row-major 3x3: R[:, 2] is entries 2, 5, 8
+                zx, zy = float(R[2]), float(R[5])
+                target = soles[side]
+                yaw = float(target[3])
                 c, s = math.cos(yaw), math.sin(yaw)
                 # Tilt of the sole in its heading frame: roll about x, pitch about y.
-                z_axis = R[:, 2]
-                z_local = np.array([c * z_axis[0] + s * z_axis[1], -s * z_axis[0] + c * z_axis[1]])
-                error = np.empty(5)
-                error[:3] = soles[side][:3] - data.site_xpos[site]
-                error[3] = z_local[1]  # roll error: -(measured roll)
-                error[4] = -z_local[0]  # pitch error: -(measured pitch)
-                corr += error * dt_s / tau
+                z_local_x, z_local_y = c * zx + s * zy, -s * zx + c * zy
+                px, py, pz = data.site_xpos[site].tolist()
+                error = (
+                    float(target[0]) - px,
+                    float(target[1]) - py,
+                    float(target[2]) - pz,
+                    z_local_y,  # roll error: -(measured roll)
+                    -z_local_x,  # pitch error: -(measured pitch)
+                )
+                values = [v + (e * dt_s) / tau for v, e in zip(values, error, strict=True)]
             else:
-                corr -= corr * min(1.0, dt_s / SWING_CORRECTION_RELEASE_S)
-            np.clip(corr, -SWING_CORRECTION_MAX, SWING_CORRECTION_MAX, out=corr)
+                f = min(1.0, dt_s / SWING_CORRECTION_RELEASE_S)
+                values = [v - v * f for v in values]
+            corr[:] = [min(max(v, -b), b) for v, b in zip(values, _MAX, strict=True)]
 
     def apply(
         self, soles: dict[str, np.ndarray], height_offsets_m: dict[str, float]
