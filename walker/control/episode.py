@@ -176,7 +176,7 @@ class Episode:
             # episode ended one control period after this period's start.
             self._finish(EndReason.DIVERGENCE, t + sim.control_dt_s, f"MuJoCo warnings: {detail}")
             return record
-        ended = sim.check_end()
+        ended = sim.check_fall()  # the state was found finite above
         if ended is not None:
             self._finish(ended[0], sim.time_s, ended[1])
         return record

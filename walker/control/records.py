@@ -158,9 +158,5 @@ class ControlPeriod:
 
     def is_finite(self) -> bool:
         """The measured and planned CoM, the planned ZMP and the references are finite."""
-        return bool(
-            np.isfinite(self.q_ref_rad).all()
-            and np.isfinite(self.p_world_com).all()
-            and np.isfinite(self.zmp_planned_xy).all()
-            and np.isfinite(self.p_world_com_planned).all()
-        )
+        values = (self.q_ref_rad, self.p_world_com, self.zmp_planned_xy, self.p_world_com_planned)
+        return bool(np.isfinite(np.concatenate(values)).all())

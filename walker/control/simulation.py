@@ -438,8 +438,8 @@ class WalkingSimulation:
         soles = {}
         for side in SIDES:
             site = robot.sole_site[side]
-            R = d.site_xmat[site].reshape(3, 3)
-            soles[side] = SolePose(d.site_xpos[site].copy(), math.atan2(R[1, 0], R[0, 0]))
+            R = d.site_xmat[site]  # row-major 3x3: R[1, 0] and R[0, 0] are entries 3 and 0
+            soles[side] = SolePose(d.site_xpos[site].copy(), math.atan2(R[3], R[0]))
         return ControlPeriod(
             t_s=round(t, 9),
             p_world_com=sensed.p_world_com,
@@ -467,9 +467,15 @@ class WalkingSimulation:
         Returns:
             ``(reason, detail)``, or ``None`` while the robot walks on.
         """
-        d, robot = self.data, self.robot
+        d = self.data
         if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
             return EndReason.DIVERGENCE, "the physics state became NaN"
+        return self.check_fall()
+
+    def check_fall(self) -> tuple[EndReason, str] | None:
+        """:meth:`check_end` for a state already known to be finite: the pelvis down
+        or tilted past the fall limits."""
+        d, robot = self.data, self.robot
         body = robot.pelvis_body
         z = float(d.xpos[body, 2])
         up_z = float(d.xmat[body, 8])  # R[2, 2]: the pelvis z axis' world z
