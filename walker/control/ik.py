@@ -174,15 +174,15 @@ class LoopIk:
             jacobians.append(weighted_jacobian)
             errors.append(weighted_error)
             mu_total += mu
-        W = np.vstack(jacobians)
+        W = np.concatenate(jacobians)  # vstack of 2-D blocks, without its atleast_2d pass
         H = W.T @ W
         c = -(np.concatenate(errors) @ W)
         H.flat[:: nv + 1] += damping + mu_total
         limit, q = self.limits[0], config.q
         mujoco.mj_differentiatePos(limit.model, self._dq_max, 1.0, q, limit.upper)
         mujoco.mj_differentiatePos(limit.model, self._dq_min, 1.0, limit.lower, q)
-        h = np.hstack(
-            [limit.gain * self._dq_max[limit.indices], limit.gain * self._dq_min[limit.indices]]
+        h = np.concatenate(
+            (limit.gain * self._dq_max[limit.indices], limit.gain * self._dq_min[limit.indices])
         )
         x, _, exitflag, _ = daqp.solve(H, c, self._G, h, self._blower, self._sense)
         if exitflag <= 0:
