@@ -34,6 +34,7 @@ CORRECTION_RATIO = 10.0  # the multi-body correction must cut the RMS ZMP error 
 CORRECTION_RMS_MM = 2.0
 SIGNAL_AFTER_S = 4.0  # wall time into the run before the signal is sent
 RUN_TIMEOUT_S = 120.0
+STAND_FOR_SIGNAL_S = 300.0  # simulated; the run is signalled a few seconds in
 
 RUN_FIELDS = (
     "scenario", "passed", "fell", "end_reason", "sim_time_s", "wall_time_s",
@@ -215,7 +216,8 @@ def test_default_log_path(tmp_path: Path) -> None:
 def test_signal_ends_the_run_with_a_closed_log(
     tmp_path: Path, signum: int, exit_code: int, reason: str
 ) -> None:
-    scenario = standing_scenario(tmp_path, 30.0)
+    # Long enough that the signal lands inside the loop (the loop runs at 10x real time).
+    scenario = standing_scenario(tmp_path, STAND_FOR_SIGNAL_S)
     log = tmp_path / "stand.mcap"
     proc = subprocess.Popen(
         [sys.executable, "-m", "walker.cli", "run", str(scenario), "--log", str(log), "--json"],
@@ -245,7 +247,7 @@ def test_signal_ends_the_run_with_a_closed_log(
     read = read_log(log)
     assert not read.truncated
     assert read.events[-1]["kind"] == "end" and read.events[-1]["detail"] == reason
-    assert 0.0 < read.states[-1]["t"] < 30.0
+    assert 0.0 < read.states[-1]["t"] < STAND_FOR_SIGNAL_S
 
 
 def test_video(tmp_path: Path, robot: RobotModel) -> None:

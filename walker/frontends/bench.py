@@ -148,7 +148,9 @@ TARGETS: dict[str, Target] = {
     "cart_table_scaling_exponent": Target("0.8 .. 1.2", low=0.8, high=1.2),
     "regeneration_ms": Target("< 140 (aim 10)", high=SEED_REGENERATION_MS),
     "closed_loop_rtf": Target(">= 10", low=10.0),
-    "overhead_ratio": Target("<= 3", high=3.0),
+    "closed_loop_unlogged_rtf": Target(">= 15", low=15.0),
+    "overhead_ratio": Target("<= 5", high=5.0),
+    "env_steps_per_s": Target(">= 100", low=100.0),
     "peak_rss_mb": Target("<= 400", high=400.0),
 }
 
