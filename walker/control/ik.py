@@ -21,6 +21,7 @@ import numpy as np
 from mink import constants as mink_constants
 from mink.configuration import _native as mink_native
 
+from walker.control.vec import norm
 from walker.model import PELVIS_BODY, SIDES, SOLE_SITE, RobotModel
 
 
@@ -234,10 +235,10 @@ class LoopIk:
             )
             config.integrate_inplace(velocity, dt_s)
         data = config.data
-        error = float(np.linalg.norm(data.xpos[self.robot.pelvis_body] - pelvis_world))
+        error = norm(data.xpos[self.robot.pelvis_body] - pelvis_world)
         for side in SIDES:
             site = self.robot.sole_site[side]
-            error = max(error, float(np.linalg.norm(data.site_xpos[site] - soles[side][:3])))
+            error = max(error, norm(data.site_xpos[site] - soles[side][:3]))
         return IkResult(
             config.q[self.robot.joint_qpos].copy(),
             data.subtree_com[self.robot.pelvis_body].copy(),

@@ -29,6 +29,7 @@ import numpy as np
 
 from walker.control.records import SupportPhase
 from walker.control.stabilizer import Stabilizer
+from walker.control.vec import norm
 from walker.planning.footsteps import Footstep, StepLimits, offset_footstep
 from walker.planning.pattern import Pattern
 
@@ -139,7 +140,7 @@ class InStepAdjustment:
         if remaining_s <= FREEZE_S:
             return
         gains = self.stabilizer.gains
-        if self._override is None and float(np.linalg.norm(self._error)) <= gains.ankle_reach_m:
+        if self._override is None and norm(self._error) <= gains.ankle_reach_m:
             return
         offset = self.stabilizer.step_offset(self._error, remaining_s)
         target = offset_footstep(support_foot, step.step, offset, self.limits).step

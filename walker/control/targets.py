@@ -17,6 +17,7 @@ import numpy as np
 from walker.control.measurement import ZmpMeasurement
 from walker.control.multibody import MultibodyZmp
 from walker.control.records import SupportPhase
+from walker.control.vec import norm
 from walker.model import SIDES, RobotModel
 from walker.planning.pattern import Pattern
 from walker.planning.swing import quintic_blend
@@ -163,7 +164,7 @@ class SwingSoleCorrection:
             dcm_error: Measured minus planned DCM, shape (2,), m.
             data: The simulation's data (measured sole poses).
         """
-        pushed = float(np.linalg.norm(dcm_error)) > self.ankle_reach_m
+        pushed = norm(dcm_error) > self.ankle_reach_m
         tau = self.time_constant_s
         for side in SIDES:
             swinging = not support.supports(side)
