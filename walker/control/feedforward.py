@@ -23,7 +23,7 @@ import numpy as np
 try:  # the gufunc behind np.linalg.solve, without its argument checks and errstate
     from numpy.linalg._umath_linalg import solve1 as _solve1
 except ImportError:  # pragma: no cover - another numpy layout
-    _solve1 = None  # type: ignore[assignment]
+    _solve1 = None  # type: ignore[assignment,misc]
 
 from walker.model import SIDES, RobotModel
 

@@ -167,7 +167,7 @@ class LoopIk:
             frame = mink_native.xmat_xpos_to_wxyz_xyz(xmat, xpos)
             jac_function(model, data, jac[:3], jac[3:], frame_id)
             jac_local = mink_native.se3_rotation_adjoint_from_xmat(xmat) @ jac
-            target = task.transform_target_to_world.wxyz_xyz
+            target = task.transform_target_to_world.wxyz_xyz  # type: ignore[union-attr]
             error = mink_native.se3_rminus(target, frame)
             T_tb = mink_native.se3_inverse_multiply(target, frame)
             jacobian = -mink_native.se3_jlog(T_tb) @ jac_local

@@ -248,8 +248,8 @@ class McapLogWriter:
             ValueError: The names differ from the first call's, or a length differs.
         """
         given = names
-        if names is self._joint_names_given:  # the same tuple as before: checked then
-            names = self._joint_names
+        if names is self._joint_names_given and self._joint_names is not None:
+            names = self._joint_names  # the same tuple as before: checked then
         else:
             names = tuple(str(n) for n in names)
         if self._joint_names is None:
