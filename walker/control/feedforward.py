@@ -20,6 +20,11 @@ import copy
 import mujoco
 import numpy as np
 
+try:  # the gufunc behind np.linalg.solve, without its argument checks and errstate
+    from numpy.linalg._umath_linalg import solve1 as _solve1
+except ImportError:  # pragma: no cover - another numpy layout
+    _solve1 = None  # type: ignore[assignment,misc]
+
 from walker.model import SIDES, RobotModel
 
 
@@ -39,8 +44,7 @@ class TorqueFeedforward:
         self.kp = self.model.actuator_gainprm[act, 0].copy()
         self.base = np.arange(robot.root_dof, robot.root_dof + 6)
         self.joints = robot.joint_dof
-        self._jacp = np.zeros((3, self.model.nv))
-        self._jacr = np.zeros((3, self.model.nv))
+        self._jac = np.zeros((6, self.model.nv))  # rows: translation, rotation
 
     def torques(
         self, qpos: np.ndarray, qvel: np.ndarray, qacc: np.ndarray, weights: dict[str, float]
@@ -60,16 +64,20 @@ class TorqueFeedforward:
         d.qpos[:] = qpos
         d.qvel[:] = qvel
         d.qacc[:] = qacc
-        mujoco.mj_inverse(m, d)
-        tau = d.qfrc_inverse[self.joints].copy()
+        mujoco.mj_inverseSkip(m, d, mujoco.mjtStage.mjSTAGE_NONE, 1)  # no sensors: unread
+        tau = d.qfrc_inverse[self.joints]  # an indexed copy
         base_wrench = d.qfrc_inverse[self.base]
         for side in SIDES:
             w = weights.get(side, 0.0)
             if w <= 0.0:
                 continue
-            mujoco.mj_jacSite(m, d, self._jacp, self._jacr, self.robot.sole_site[side])
-            J = np.vstack([self._jacp, self._jacr])
-            wrench = np.linalg.solve(J[:, self.base].T, w * base_wrench)
+            J = self._jac
+            mujoco.mj_jacSite(m, d, J[:3], J[3:], self.robot.sole_site[side])
+            A, b = J[:, self.base].T, w * base_wrench
+            wrench = _solve1(A, b, signature="dd->d") if _solve1 is not None else None
+            if wrench is None or not np.isfinite(wrench).all():
+                # np.linalg.solve's own result, or its LinAlgError for a singular J.
+                wrench = np.linalg.solve(A, b)
             tau -= J[:, self.joints].T @ wrench
         return tau
 

@@ -11,12 +11,17 @@ warm-started from the previous solution every control period.
 from __future__ import annotations
 
 import math
+from ctypes import c_int
 from dataclasses import dataclass
 
+import daqp
 import mink
 import mujoco
 import numpy as np
+from mink import constants as mink_constants
+from mink.configuration import _native as mink_native
 
+from walker.control.vec import norm
 from walker.model import PELVIS_BODY, SIDES, SOLE_SITE, RobotModel
 
 
@@ -60,6 +65,28 @@ def _se3(
     return mink.SE3(wxyz_xyz=wxyz_xyz)
 
 
+DAMPING = 1e-8
+"""mink's Levenberg-Marquardt damping on every dof."""
+
+
+def _write_pose(
+    wxyz_xyz: np.ndarray, position: np.ndarray, yaw_rad: float, roll_rad: float, pitch_rad: float
+) -> None:
+    """:func:`_se3`'s quaternion and position, written into an SE3's array."""
+    cr, sr = math.cos(0.5 * roll_rad), math.sin(0.5 * roll_rad)
+    cp, sp = math.cos(0.5 * pitch_rad), math.sin(0.5 * pitch_rad)
+    cy, sy = math.cos(0.5 * yaw_rad), math.sin(0.5 * yaw_rad)
+    wxyz_xyz[:] = (
+        cy * cp * cr + sy * sp * sr,
+        cy * cp * sr - sy * sp * cr,
+        cy * sp * cr + sy * cp * sr,
+        sy * cp * cr - cy * sp * sr,
+        position[0],
+        position[1],
+        position[2],
+    )
+
+
 class LoopIk:
     """mink IK from pelvis and sole targets to joint references.
 
@@ -85,7 +112,83 @@ class LoopIk:
             for side in SIDES
         }
         self.tasks = [self.pelvis_task, *self.sole_tasks.values()]
+        for task in self.tasks:
+            task.set_target(mink.SE3.identity())
         self.limits = [mink.ConfigurationLimit(robot.model)]
+        limit = self.limits[0]
+        # The QP that mink.solve_ik builds, with its constant parts made once: the
+        # configuration limit's G = [P; -P] and DAQP's lower bounds and senses.
+        self._nv = robot.model.nv
+        P = limit.projection_matrix if limit.projection_matrix is not None else np.zeros((0, 0))
+        self._G = np.vstack([P, -P])
+        self._blower = np.full(self._G.shape[0], -1e30)
+        self._sense = np.zeros(self._G.shape[0], dtype=c_int)
+        self._dq_max = np.empty(self._nv)
+        self._dq_min = np.empty(self._nv)
+        # The fast path covers what this robot has: hinge limits, no ball joints, and
+        # mink's compiled Lie-group operations.
+        self._direct = (
+            solver == "daqp"
+            and limit.projection_matrix is not None
+            and len(limit._ball_qposadr) == 0
+            and mink_native is not None
+        )
+        # Per task: its frame's id, Jacobian function and (persistent) pose rows.
+        data = self.configuration.data
+        self._frames = []
+        for task in self.tasks:
+            kind = task.frame_type
+            frame_id = self.configuration._resolve_frame_id(task.frame_name, kind)
+            self._frames.append(
+                (
+                    task,
+                    frame_id,
+                    mink_constants.FRAME_TO_JAC_FUNC[kind],
+                    getattr(data, mink_constants.FRAME_TO_POS_ATTR[kind])[frame_id],
+                    getattr(data, mink_constants.FRAME_TO_XMAT_ATTR[kind])[frame_id],
+                )
+            )
+        self._jac_world = np.empty((6, self._nv))
+
+    def _solve_daqp(self, dt_s: float, damping: float) -> np.ndarray:
+        """``mink.solve_ik(config, tasks, dt_s, "daqp", damping, limits=self.limits)``.
+
+        The same QP, term by term as mink assembles it (so the same velocity to the
+        last bit), without rebuilding its constant parts and without the qpsolvers
+        layer: the task residuals are mink's, the joint limits' G is built once, and
+        DAQP is called directly. (mink's ``check_limits`` with ``safety_break=False``
+        only logs at debug level, so it is left out.)
+        """
+        config, nv = self.configuration, self._nv
+        jacobians, errors, mu_total = [], [], 0.0
+        model, data, jac = config.model, config.data, self._jac_world
+        for task, frame_id, jac_function, xpos, xmat in self._frames:
+            # FrameTask.compute_qp_residual, its native path step by step.
+            frame = mink_native.xmat_xpos_to_wxyz_xyz(xmat, xpos)
+            jac_function(model, data, jac[:3], jac[3:], frame_id)
+            jac_local = mink_native.se3_rotation_adjoint_from_xmat(xmat) @ jac
+            target = task.transform_target_to_world.wxyz_xyz  # type: ignore[union-attr]
+            error = mink_native.se3_rminus(target, frame)
+            T_tb = mink_native.se3_inverse_multiply(target, frame)
+            jacobian = -mink_native.se3_jlog(T_tb) @ jac_local
+            weighted_jacobian, weighted_error, mu = task._weighted_residual(error, jacobian)
+            jacobians.append(weighted_jacobian)
+            errors.append(weighted_error)
+            mu_total += mu
+        W = np.concatenate(jacobians)  # vstack of 2-D blocks, without its atleast_2d pass
+        H = W.T @ W
+        c = -(np.concatenate(errors) @ W)
+        H.flat[:: nv + 1] += damping + mu_total
+        limit, q = self.limits[0], config.q
+        mujoco.mj_differentiatePos(limit.model, self._dq_max, 1.0, q, limit.upper)
+        mujoco.mj_differentiatePos(limit.model, self._dq_min, 1.0, limit.lower, q)
+        h = np.concatenate(
+            (limit.gain * self._dq_max[limit.indices], limit.gain * self._dq_min[limit.indices])
+        )
+        x, _, exitflag, _ = daqp.solve(H, c, self._G, h, self._blower, self._sense)
+        if exitflag <= 0:
+            raise mink.NoSolutionFound("daqp")
+        return x / dt_s
 
     def reset(self, qpos: np.ndarray) -> None:
         """Warm start from a full configuration."""
@@ -110,22 +213,32 @@ class LoopIk:
         Returns:
             The joint references, the CoM of the IK configuration and the IK error.
         """
-        self.pelvis_task.set_target(_se3(pelvis_world, pelvis_yaw_rad))
+        # Each task keeps one target SE3, rewritten in place (FrameTask.set_target
+        # would store a copy of a fresh one): mink reads only its wxyz_xyz.
+        target = self.pelvis_task.transform_target_to_world
+        assert target is not None  # set in __init__
+        _write_pose(target.wxyz_xyz, pelvis_world, pelvis_yaw_rad, 0.0, 0.0)
         for side in SIDES:
             pose = soles[side]
-            tilt = pose[4:6] if len(pose) >= 6 else (0.0, 0.0)
-            self.sole_tasks[side].set_target(_se3(pose[:3], pose[3], tilt[0], tilt[1]))
+            roll, pitch = (pose[4], pose[5]) if len(pose) >= 6 else (0.0, 0.0)
+            target = self.sole_tasks[side].transform_target_to_world
+            assert target is not None  # set in __init__
+            _write_pose(target.wxyz_xyz, pose, pose[3], roll, pitch)
         config = self.configuration
         for _ in range(self.iterations):
-            velocity = mink.solve_ik(
-                config, self.tasks, dt_s, self.solver, damping=1e-8, limits=self.limits
+            velocity = (
+                self._solve_daqp(dt_s, DAMPING)
+                if self._direct
+                else mink.solve_ik(
+                    config, self.tasks, dt_s, self.solver, damping=DAMPING, limits=self.limits
+                )
             )
             config.integrate_inplace(velocity, dt_s)
         data = config.data
-        error = float(np.linalg.norm(data.xpos[self.robot.pelvis_body] - pelvis_world))
+        error = norm(data.xpos[self.robot.pelvis_body] - pelvis_world)
         for side in SIDES:
             site = self.robot.sole_site[side]
-            error = max(error, float(np.linalg.norm(data.site_xpos[site] - soles[side][:3])))
+            error = max(error, norm(data.site_xpos[site] - soles[side][:3]))
         return IkResult(
             config.q[self.robot.joint_qpos].copy(),
             data.subtree_com[self.robot.pelvis_body].copy(),

@@ -34,11 +34,15 @@ class SupportPhase(enum.IntEnum):
     @property
     def label(self) -> str:
         """``"double"``, ``"left"`` or ``"right"`` (the log's ``support`` field)."""
-        return self.name.lower()
+        return _LABELS[self]
 
     def supports(self, side: Side) -> bool:
         """Whether the plan has ``side`` on the ground in this phase."""
-        return self is SupportPhase.DOUBLE or self.label == side
+        return self is SupportPhase.DOUBLE or _LABELS[self] == side
+
+
+# Read every control period: made once rather than from the member's name each time.
+_LABELS = {phase: phase.name.lower() for phase in SupportPhase}
 
 
 class EndReason(enum.Enum):
@@ -154,9 +158,5 @@ class ControlPeriod:
 
     def is_finite(self) -> bool:
         """The measured and planned CoM, the planned ZMP and the references are finite."""
-        return bool(
-            np.isfinite(self.q_ref_rad).all()
-            and np.isfinite(self.p_world_com).all()
-            and np.isfinite(self.zmp_planned_xy).all()
-            and np.isfinite(self.p_world_com_planned).all()
-        )
+        values = (self.q_ref_rad, self.p_world_com, self.zmp_planned_xy, self.p_world_com_planned)
+        return bool(np.isfinite(np.concatenate(values)).all())

@@ -194,6 +194,10 @@ class WalkingSimulation:
         self._sensed: _Sensed | None = None
         self._restart_reference = False
         self._qpos_hist: list[np.ndarray] = []
+        self._qvel_prev = np.zeros(self.model.nv)
+        self._polygon_key: tuple[tuple[float, float, float], ...] | None = None
+        self._polygon = np.zeros((0, 2))
+        self._qacc_zero = np.zeros(self.model.nv)
         self._com_ref_vel = np.zeros(3)
         self._last_dcm_error = np.zeros(2)
         self.last_measurement: ZmpMeasurement | None = None
@@ -327,10 +331,16 @@ class WalkingSimulation:
         """
         if not self.gains.enabled:
             return None
-        polygon = support_polygon(
-            [(soles[s][0], soles[s][1], float(soles[s][3])) for s in SIDES if support.supports(s)],
-            self.robot.sole_size_m,
+        placements = tuple(
+            (float(soles[s][0]), float(soles[s][1]), float(soles[s][3]))
+            for s in SIDES
+            if support.supports(s)
         )
+        # The supporting soles stand still for whole phases: the hull is made once a phase.
+        if placements != self._polygon_key:
+            self._polygon_key = placements
+            self._polygon = support_polygon(placements, self.robot.sole_size_m)
+        polygon = self._polygon
         feet: dict[Side, FootInput] = {
             side: FootInput(
                 meas.feet[side].in_contact,
@@ -381,7 +391,12 @@ class WalkingSimulation:
         return ik.error_m, q_ref
 
     def _actuate(self, k: int, q_ref: np.ndarray) -> None:
-        """Stage 5: servo targets (velocity lead, torque feedforward), then the physics."""
+        """Stage 5: servo targets (velocity lead, torque feedforward), then the physics.
+
+        The reference velocity and acceleration difference the last three IK
+        configurations; the previous period's velocity is kept rather than differenced
+        again (the same numbers: the same two configurations).
+        """
         model, robot, dt = self.model, self.robot, self.walk.dt_s
         qpos_ref = self.ik.configuration.q.copy()
         hist = self._qpos_hist
@@ -389,13 +404,12 @@ class WalkingSimulation:
         if len(hist) > 3:
             hist.pop(0)
         qvel_ref = np.zeros(model.nv)
-        qacc_ref = np.zeros(model.nv)
+        qacc_ref = self._qacc_zero
         if len(hist) >= 2:
             mujoco.mj_differentiatePos(model, qvel_ref, dt, hist[-2], hist[-1])
         if len(hist) == 3:
-            v_prev = np.zeros(model.nv)
-            mujoco.mj_differentiatePos(model, v_prev, dt, hist[-3], hist[-2])
-            qacc_ref = (qvel_ref - v_prev) / dt
+            qacc_ref = (qvel_ref - self._qvel_prev) / dt
+        self._qvel_prev = qvel_ref
         servo_target = q_ref + self.velocity_lead_s * qvel_ref[robot.joint_dof]
         if self.feedforward is not None:
             weights_ahead = support_weights(
@@ -424,8 +438,8 @@ class WalkingSimulation:
         soles = {}
         for side in SIDES:
             site = robot.sole_site[side]
-            R = d.site_xmat[site].reshape(3, 3)
-            soles[side] = SolePose(d.site_xpos[site].copy(), math.atan2(R[1, 0], R[0, 0]))
+            R = d.site_xmat[site]  # row-major 3x3: R[1, 0] and R[0, 0] are entries 3 and 0
+            soles[side] = SolePose(d.site_xpos[site].copy(), math.atan2(R[3], R[0]))
         return ControlPeriod(
             t_s=round(t, 9),
             p_world_com=sensed.p_world_com,
@@ -453,12 +467,19 @@ class WalkingSimulation:
         Returns:
             ``(reason, detail)``, or ``None`` while the robot walks on.
         """
-        d, robot = self.data, self.robot
-        if not np.all(np.isfinite(d.qpos)) or not np.all(np.isfinite(d.qvel)):
+        d = self.data
+        if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
             return EndReason.DIVERGENCE, "the physics state became NaN"
-        z = float(d.xpos[robot.pelvis_body][2])
-        up = d.xmat[robot.pelvis_body].reshape(3, 3)[:, 2]
-        tilt = math.acos(max(-1.0, min(1.0, float(up[2]))))
+        return self.check_fall()
+
+    def check_fall(self) -> tuple[EndReason, str] | None:
+        """:meth:`check_end` for a state already known to be finite: the pelvis down
+        or tilted past the fall limits."""
+        d, robot = self.data, self.robot
+        body = robot.pelvis_body
+        z = float(d.xpos[body, 2])
+        up_z = float(d.xmat[body, 8])  # R[2, 2]: the pelvis z axis' world z
+        tilt = math.acos(max(-1.0, min(1.0, up_z)))
         if z < self.loop.fall_height_m:
             return EndReason.FALL, f"pelvis height {z:.3f} m < {self.loop.fall_height_m} m"
         if tilt > self.loop.fall_tilt_rad:

@@ -127,6 +127,54 @@ class StabilizerOutput:
     height_offsets: dict[str, float]
 
 
+class _PolygonProjection:
+    """:func:`~walker.planning.geometry.project_into_polygon`, with the work that
+    depends on the polygon alone (its vertices moved towards the centroid, its edges)
+    done once per polygon: the support polygon stays the same for a whole phase.
+    The arithmetic is that function's, line for line, so the result is the same."""
+
+    def __init__(self) -> None:
+        self._key: tuple[bytes, float] | None = None
+        self._poly: list[tuple[float, float]] = []
+        self._edges: list[tuple[float, float]] = []
+
+    def __call__(self, point: np.ndarray, polygon: np.ndarray, margin_m: float) -> np.ndarray:
+        if len(polygon) < 3:
+            return project_into_polygon(point, polygon, margin_m)
+        key = (np.ascontiguousarray(polygon, dtype=float).tobytes(), margin_m)
+        if key != self._key:
+            verts = polygon.tolist()
+            cx = sum(v[0] for v in verts) / len(verts)
+            cy = sum(v[1] for v in verts) / len(verts)
+            poly = []
+            for vx, vy in verts:
+                dx, dy = cx - vx, cy - vy
+                n = math.hypot(dx, dy)
+                f = min(margin_m / n, 0.9) if n > 0 else 0.0
+                poly.append((vx + f * dx, vy + f * dy))
+            self._edges = [
+                (poly[(i + 1) % len(poly)][0] - vx, poly[(i + 1) % len(poly)][1] - vy)
+                for i, (vx, vy) in enumerate(poly)
+            ]
+            self._poly, self._key = poly, key
+        poly, edges = self._poly, self._edges
+        px, py = float(point[0]), float(point[1])
+        if all(
+            ex * (py - vy) - ey * (px - vx) >= 0.0
+            for (vx, vy), (ex, ey) in zip(poly, edges, strict=True)
+        ):
+            return np.array([px, py])
+        best, best_d = (px, py), math.inf
+        for (vx, vy), (ex, ey) in zip(poly, edges, strict=True):
+            t = ((px - vx) * ex + (py - vy) * ey) / max(ex * ex + ey * ey, 1e-12)
+            t = min(max(t, 0.0), 1.0)
+            qx, qy = vx + t * ex, vy + t * ey
+            dist = math.hypot(px - qx, py - qy)
+            if dist < best_d:
+                best, best_d = (qx, qy), dist
+        return np.array(best)
+
+
 class Stabilizer:
     """DCM feedback with ankle damping control.
 
@@ -140,6 +188,7 @@ class Stabilizer:
         self.omega = omega
         self.offsets = {"left": np.zeros(2), "right": np.zeros(2)}
         self.height_difference_m = 0.0
+        self._project = _PolygonProjection()
 
     def reset(self) -> None:
         """Zero the ankle and height offsets."""
@@ -151,7 +200,15 @@ class Stabilizer:
         self, com_meas: np.ndarray, vel_meas: np.ndarray, com_ref: np.ndarray, vel_ref: np.ndarray
     ) -> np.ndarray:
         """:math:`\\xi_{meas} - \\xi_{ref}` in the ground plane, shape (2,)."""
-        return (com_meas[:2] - com_ref[:2]) + (vel_meas[:2] - vel_ref[:2]) / self.omega
+        w = self.omega
+        return np.array(
+            [
+                (float(com_meas[0]) - float(com_ref[0]))
+                + (float(vel_meas[0]) - float(vel_ref[0])) / w,
+                (float(com_meas[1]) - float(com_ref[1]))
+                + (float(vel_meas[1]) - float(vel_ref[1])) / w,
+            ]
+        )
 
     def update(
         self,
@@ -180,33 +237,38 @@ class Stabilizer:
         """
         g = self.gains
         p_cmd = zmp_planned + g.dcm_gain * dcm_error
-        p_cmd = project_into_polygon(p_cmd, polygon, g.polygon_margin_m)
-        shift = None if zmp_measured is None else p_cmd - zmp_measured
+        p_cmd = self._project(p_cmd, polygon, g.polygon_margin_m)
+        # Per-foot arithmetic on plain floats (numpy costs ~1 us per op on 2-vectors);
+        # each line is the same IEEE operation as its vector form.
+        shift = None
+        if zmp_measured is not None:
+            shift = (float(p_cmd[0] - zmp_measured[0]), float(p_cmd[1] - zmp_measured[1]))
+        limit, T_v, D = g.max_ankle_offset_rad, g.return_time_s, g.damping_nms
         for side, foot in feet.items():
-            contact, fz, cop, yaw = (
-                foot.in_contact,
-                foot.normal_force_n,
-                foot.cop_world_xy,
-                foot.sole_yaw_rad,
-            )
             off = self.offsets[side]
-            rate = -off / g.return_time_s
-            if g.ankle_damping and contact and shift is not None and np.all(np.isfinite(cop)):
-                target = cop + shift
-                err_world = target - cop
-                c, s = math.cos(yaw), math.sin(yaw)
-                err_x = c * err_world[0] + s * err_world[1]
-                err_y = -s * err_world[0] + c * err_world[1]
-                rate = rate + np.array([fz * err_x, -fz * err_y]) / g.damping_nms
-            off += rate * dt_s
-            np.clip(off, -g.max_ankle_offset_rad, g.max_ankle_offset_rad, out=off)
+            o0, o1 = float(off[0]), float(off[1])
+            r0, r1 = -o0 / T_v, -o1 / T_v
+            cop = foot.cop_world_xy
+            if g.ankle_damping and foot.in_contact and shift is not None:
+                c0, c1 = float(cop[0]), float(cop[1])
+                if math.isfinite(c0) and math.isfinite(c1):
+                    fz, yaw = foot.normal_force_n, foot.sole_yaw_rad
+                    e0 = (c0 + shift[0]) - c0
+                    e1 = (c1 + shift[1]) - c1
+                    c, s = math.cos(yaw), math.sin(yaw)
+                    err_x = c * e0 + s * e1
+                    err_y = -s * e0 + c * e1
+                    r0 = r0 + (fz * err_x) / D
+                    r1 = r1 + (-fz * err_y) / D
+            off[0] = min(max(o0 + r0 * dt_s, -limit), limit)
+            off[1] = min(max(o1 + r1 * dt_s, -limit), limit)
         dz = self.height_difference_m
         dz_rate = -dz / g.force_return_time_s
         if g.force_difference and desired_force_n is not None:
             measured = feet["left"].normal_force_n - feet["right"].normal_force_n
             desired = desired_force_n["left"] - desired_force_n["right"]
             dz_rate += (measured - desired) / g.force_damping_ns_m
-        dz = float(np.clip(dz + dz_rate * dt_s, -g.max_height_offset_m, g.max_height_offset_m))
+        dz = min(max(float(dz + dz_rate * dt_s), -g.max_height_offset_m), g.max_height_offset_m)
         self.height_difference_m = dz
         return StabilizerOutput(
             p_cmd,

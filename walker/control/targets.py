@@ -15,8 +15,9 @@ import mujoco
 import numpy as np
 
 from walker.control.measurement import ZmpMeasurement
-from walker.control.multibody import MultibodyZmp, pelvis_yaw
+from walker.control.multibody import MultibodyZmp
 from walker.control.records import SupportPhase
+from walker.control.vec import norm
 from walker.model import SIDES, RobotModel
 from walker.planning.pattern import Pattern
 from walker.planning.swing import quintic_blend
@@ -25,6 +26,7 @@ SWING_CORRECTION_MAX = np.array([0.01, 0.01, 0.005, 0.02, 0.02])
 """Bounds of the swing-sole correction: x, y, z (m), roll, pitch (rad)."""
 SWING_CORRECTION_RELEASE_S = 0.05
 """Time constant with which the correction decays once the sole is down, s."""
+_MAX = SWING_CORRECTION_MAX.tolist()
 
 
 @dataclass(frozen=True)
@@ -56,7 +58,9 @@ def body_targets(
     """
     s = pattern.sampled
     k = min(k, len(pattern.t) - 1)
-    yaw = float(pelvis_yaw(s.left_foot[k : k + 1, 3], s.right_foot[k : k + 1, 3])[0])
+    # pelvis_yaw on one sample, on floats (Python's float % is numpy's remainder).
+    left_yaw, right_yaw = float(s.left_foot[k, 3]), float(s.right_foot[k, 3])
+    yaw = left_yaw + 0.5 * ((right_yaw - left_yaw + math.pi) % (2.0 * math.pi) - math.pi)
     c, si = math.cos(yaw), math.sin(yaw)
     offset = multibody.com_in_pelvis_m
     pelvis = np.array(
@@ -100,9 +104,9 @@ def support_weights(pattern: Pattern, k: int) -> dict[str, float]:
     / |r_L - r_R|^2`, clipped to [0, 1].
     """
     k = min(k, len(pattern.t) - 1)
-    phase = SupportPhase(int(pattern.sampled.support[k]))
-    if phase is not SupportPhase.DOUBLE:
-        share = 1.0 if phase is SupportPhase.LEFT else 0.0
+    code = int(pattern.sampled.support[k])
+    if code != SupportPhase.DOUBLE:
+        share = 1.0 if code == SupportPhase.LEFT else 0.0
         return {"left": share, "right": 1.0 - share}
     left = pattern.sampled.left_foot[k, :2]
     right = pattern.sampled.right_foot[k, :2]
@@ -160,27 +164,34 @@ class SwingSoleCorrection:
             dcm_error: Measured minus planned DCM, shape (2,), m.
             data: The simulation's data (measured sole poses).
         """
-        pushed = float(np.linalg.norm(dcm_error)) > self.ankle_reach_m
+        pushed = norm(dcm_error) > self.ankle_reach_m
         tau = self.time_constant_s
         for side in SIDES:
             swinging = not support.supports(side)
             corr = self.correction[side]
+            values = corr.tolist()
             if swinging and not pushed and not meas.feet[side].in_contact and tau > 0:
                 site = self.robot.sole_site[side]
-                R = data.site_xmat[site].reshape(3, 3)
-                yaw = float(soles[side][3])
+                R = data.site_xmat[site]  # row-major 3x3: R[:, 2] is entries 2, 5, 8
+                zx, zy = float(R[2]), float(R[5])
+                target = soles[side]
+                yaw = float(target[3])
                 c, s = math.cos(yaw), math.sin(yaw)
                 # Tilt of the sole in its heading frame: roll about x, pitch about y.
-                z_axis = R[:, 2]
-                z_local = np.array([c * z_axis[0] + s * z_axis[1], -s * z_axis[0] + c * z_axis[1]])
-                error = np.empty(5)
-                error[:3] = soles[side][:3] - data.site_xpos[site]
-                error[3] = z_local[1]  # roll error: -(measured roll)
-                error[4] = -z_local[0]  # pitch error: -(measured pitch)
-                corr += error * dt_s / tau
+                z_local_x, z_local_y = c * zx + s * zy, -s * zx + c * zy
+                px, py, pz = data.site_xpos[site].tolist()
+                error = (
+                    float(target[0]) - px,
+                    float(target[1]) - py,
+                    float(target[2]) - pz,
+                    z_local_y,  # roll error: -(measured roll)
+                    -z_local_x,  # pitch error: -(measured pitch)
+                )
+                values = [v + (e * dt_s) / tau for v, e in zip(values, error, strict=True)]
             else:
-                corr -= corr * min(1.0, dt_s / SWING_CORRECTION_RELEASE_S)
-            np.clip(corr, -SWING_CORRECTION_MAX, SWING_CORRECTION_MAX, out=corr)
+                f = min(1.0, dt_s / SWING_CORRECTION_RELEASE_S)
+                values = [v - v * f for v in values]
+            corr[:] = [min(max(v, -b), b) for v, b in zip(values, _MAX, strict=True)]
 
     def apply(
         self, soles: dict[str, np.ndarray], height_offsets_m: dict[str, float]

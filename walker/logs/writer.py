@@ -13,13 +13,13 @@ as the schema (``mcap-protobuf-support``'s ``register_schema``).
 from __future__ import annotations
 
 import json
-import math
 import os
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import IO, Any
 
 import numpy as np
+import orjson
 from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
 from foxglove_schemas_protobuf.Log_pb2 import Log
 from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
@@ -66,6 +66,8 @@ METADATA_NAME = "walker"
 _CHUNK_SIZE_BYTES = 128 * 1024
 
 
+_STATE_REQUIRED = frozenset(STATE_REQUIRED_FIELDS)
+
 # JSON encoding helpers
 
 
@@ -78,25 +80,12 @@ def _json_default(obj: Any) -> Any:
     raise TypeError(f"cannot log a value of type {type(obj).__name__}")
 
 
-def _finite_or_none(obj: Any) -> Any:
-    """Replace NaN and infinities by ``None``: JSON has no token for them."""
-    if isinstance(obj, float | np.floating):
-        return float(obj) if math.isfinite(obj) else None
-    if isinstance(obj, np.ndarray):
-        return _finite_or_none(obj.tolist())
-    if isinstance(obj, Mapping):
-        return {k: _finite_or_none(v) for k, v in obj.items()}
-    if isinstance(obj, list | tuple):
-        return [_finite_or_none(v) for v in obj]
-    return obj
-
-
 def _encode(obj: Any) -> bytes:
-    try:
-        text = json.dumps(obj, allow_nan=False, default=_json_default, separators=(",", ":"))
-    except ValueError:  # a NaN or infinity somewhere: rare, so pay for the walk only then
-        text = json.dumps(_finite_or_none(obj), default=_json_default, separators=(",", ":"))
-    return text.encode()
+    """Compact UTF-8 JSON; NaN and infinities become ``null`` (orjson's rule, and
+    :func:`_finite_or_none`'s); numpy arrays and scalars through :func:`_json_default`
+    (a float32 is widened to the same float64 that ``json`` wrote). Floats are written
+    shortest round-trip, so they read back to the same bits as before."""
+    return orjson.dumps(obj, default=_json_default)
 
 
 class McapLogWriter:
@@ -144,6 +133,7 @@ class McapLogWriter:
                 topic=topic, message_encoding="protobuf", schema_id=schema_id
             )
         self._joint_names: tuple[str, ...] | None = None
+        self._joint_names_given: tuple[str, ...] | None = None
         self._sequence = 0
         self._last_time_ns = 0
         self._writer.add_metadata(METADATA_NAME, {str(k): str(v) for k, v in metadata.items()})
@@ -200,11 +190,12 @@ class McapLogWriter:
         Raises:
             ValueError: A required field is missing, or a field is not in the schema.
         """
-        missing = [k for k in STATE_REQUIRED_FIELDS if k not in rec]
-        if missing:
-            raise ValueError(f"state record lacks {', '.join(missing)}")
-        unknown = sorted(set(rec) - STATE_FIELDS)
-        if unknown:
+        keys = rec.keys()
+        if not (keys >= _STATE_REQUIRED and keys <= STATE_FIELDS):  # one test when valid
+            missing = [k for k in STATE_REQUIRED_FIELDS if k not in rec]
+            if missing:
+                raise ValueError(f"state record lacks {', '.join(missing)}")
+            unknown = sorted(set(rec) - STATE_FIELDS)
             raise ValueError(f"state record has fields the schema lacks: {', '.join(unknown)}")
         message = dict(rec)
         for key, flag in OPTIONAL_VECTOR_FIELDS:
@@ -256,20 +247,27 @@ class McapLogWriter:
         Raises:
             ValueError: The names differ from the first call's, or a length differs.
         """
-        names = tuple(str(n) for n in names)
+        given = names
+        if names is self._joint_names_given and self._joint_names is not None:
+            names = self._joint_names  # the same tuple as before: checked then
+        else:
+            names = tuple(str(n) for n in names)
         if self._joint_names is None:
             if not self._closed:
                 self._register_json(TOPIC_JOINTS, joints_schema(names))
             self._joint_names = names
         elif names != self._joint_names:
             raise ValueError(f"joint names changed from {self._joint_names} to {names}")
-        values = {}
+        if isinstance(given, tuple):
+            self._joint_names_given = given
+        n = len(names)
+        message: dict[str, Any] = {"t": float(t), "names": list(names)}
         for key, column in (("q", q), ("q_ref", q_ref), ("tau", tau)):
             array = np.asarray(column, dtype=float).tolist()
-            if len(array) != len(names):
-                raise ValueError(f"{key} has {len(array)} values for {len(names)} joints")
-            values[key] = dict(zip(names, array, strict=True))
-        self._write(TOPIC_JOINTS, t, {"t": float(t), "names": list(names), **values})
+            if len(array) != n:
+                raise ValueError(f"{key} has {len(array)} values for {n} joints")
+            message[key] = dict(zip(names, array, strict=True))
+        self._write(TOPIC_JOINTS, t, message)
 
     def event(self, t: float, kind: str, detail: str) -> None:
         """Log a discrete event (``"start"``, ``"fall"``, ``"end"``, ...).
@@ -295,6 +293,11 @@ class McapLogWriter:
                 Quaternions are MuJoCo's ``w, x, y, z``.
         """
         self._write(TOPIC_TF, t, frame_transforms(t, frames))
+
+    def transforms_message(self, t: float, message: FrameTransforms) -> None:
+        """Log a ready ``foxglove.FrameTransforms`` on ``/tf`` (see
+        :class:`~walker.logs.scene.FrameTransformsBuffer`)."""
+        self._write(TOPIC_TF, t, message)
 
     def robot(self, t: float, entities: Iterable[Any]) -> None:
         """Log the robot's geometry (:func:`robot_entities`) on ``/robot``."""
