@@ -24,7 +24,8 @@ FIGURES = (
     "cart_table_3steps_us", "cart_table_scaling_exponent", "regeneration_ms",
     "seed_regeneration_ms", "regeneration_vs_seed", "closed_loop_rtf",
     "closed_loop_unlogged_rtf", "physics_only_rtf", "overhead_ratio", "env_steps_per_s",
-    "peak_rss_mb", "log_bytes_per_sim_s", "bench_wall_s",
+    "peak_rss_mb", "log_bytes_per_sim_s", "bench_wall_s", "lip_regeneration_ms",
+    "sweep_one_worker_s", "sweep_two_workers_s", "sweep_speedup_ratio",
 )  # fmt: skip
 BREAKDOWN = ("cart_table_solve", "ik_horizon", "inverse_dynamics", "other")
 HUMANOID_FIGURES = ("humanoid_steps_per_s", "env_vs_humanoid_ratio")

@@ -152,6 +152,7 @@ TARGETS: dict[str, Target] = {
     "overhead_ratio": Target("<= 5", high=5.0),
     "env_steps_per_s": Target(">= 100", low=100.0),
     "peak_rss_mb": Target("<= 400", high=400.0),
+    "sweep_speedup_ratio": Target("<= 0.6 (2 workers / 1)", high=0.6),
 }
 
 
@@ -582,6 +583,83 @@ def _finite(value: Any) -> Any:
     return value
 
 
+SWEEP_BENCH = """\
+description = "walker bench: the parallel speedup of a small push sweep."
+seed = 3
+
+[base]
+name = "sweep_bench"
+description = "Walk forward at 0.1 m a step and take a small forward push."
+duration_s = 5.0
+
+[base.walk]
+first_swing = "left"
+
+[[base.command]]
+t_s = 0.0
+sx_m = 0.1
+
+[[base.push]]
+body = "pelvis"
+force_n = [40.0, 0.0, 0.0]
+t_s = 1.7
+duration_s = 0.1
+
+[base.expect]
+no_fall = true
+
+[[axis]]
+key = "stabilizer.enabled"
+values = [true, false]
+
+[[axis]]
+key = "push[0].impulse_ns"
+values = {impulses}
+"""
+"""A sweep of 5 s cases (stabilizer on/off x impulses) for :func:`bench_sweep_speedup`."""
+
+
+@dataclass(frozen=True)
+class SweepBench:
+    """Wall time of one sweep on 1 and on 2 process workers.
+
+    Attributes:
+        cases: Cases in the sweep.
+        one_worker_s: Sweep wall time with 1 worker, s.
+        two_workers_s: The same with 2 workers, s.
+    """
+
+    cases: int
+    one_worker_s: float
+    two_workers_s: float
+
+    @property
+    def ratio(self) -> float:
+        """Two workers' time over one worker's (0.5 is a perfect speedup)."""
+        return self.two_workers_s / self.one_worker_s
+
+
+def bench_sweep_speedup(cases: int, directory: Path) -> SweepBench:
+    """Run the same small sweep (``walker sweep``) on 1 and 2 process workers.
+
+    Args:
+        cases: Cases in the sweep (even: stabilizer on and off per impulse).
+        directory: Where the sweep file and its outputs go.
+    """
+    from walker.frontends.sweep import load_sweep, run_sweep
+
+    impulses = [round(1.0 + 0.5 * k, 2) for k in range(cases // 2)]
+    path = directory / "sweep_bench.toml"
+    path.write_text(SWEEP_BENCH.replace("{impulses}", str(impulses)))
+    sweep = load_sweep(path)
+    walls = {}
+    for workers in (1, 2):
+        _, summary = run_sweep(sweep, directory / f"sweep_{workers}", workers=workers,
+                               progress=False)  # fmt: skip
+        walls[workers] = float(summary["wall_s"])
+    return SweepBench(len(sweep.cases), walls[1], walls[2])
+
+
 def run_bench(quick: bool = False) -> dict[str, Any]:
     """Measure every figure; JSON-ready (NaN as ``None``).
 
@@ -623,6 +701,8 @@ def run_bench(quick: bool = False) -> dict[str, Any]:
                 f"{settings.env_steps} env steps; fewer repeats"
             )
         memory = bench_memory(stroll, directory)
+        _progress("sweep speedup (1 and 2 workers)")
+        sweep = bench_sweep_speedup(8 if quick else 16, directory)
 
     if env.error is not None:
         notes.append(f"walker/HRP2LWalk-v0: {env.error}")
@@ -651,6 +731,10 @@ def run_bench(quick: bool = False) -> dict[str, Any]:
         "humanoid_step_sim_s": humanoid.step_sim_s,
         "env_vs_humanoid_ratio": env.steps_per_s / humanoid.steps_per_s,
         "humanoid_error": humanoid.error,
+        "sweep_cases": sweep.cases,
+        "sweep_one_worker_s": sweep.one_worker_s,
+        "sweep_two_workers_s": sweep.two_workers_s,
+        "sweep_speedup_ratio": sweep.ratio,
         "peak_rss_mb": memory.peak_rss_mb,
         "log_bytes_per_sim_s": memory.log_bytes_per_sim_s,
         "stroll_sim_s": memory.sim_time_s,
@@ -677,7 +761,8 @@ def format_table(result: dict[str, Any]) -> str:
         "cart_table_3steps_us", "cart_table_scaling_exponent", "regeneration_ms",
         "regeneration_vs_seed", "lip_regeneration_ms", "closed_loop_rtf",
         "closed_loop_unlogged_rtf", "physics_only_rtf", "overhead_ratio", "env_steps_per_s",
-        "humanoid_steps_per_s", "env_vs_humanoid_ratio", "peak_rss_mb", "log_bytes_per_sim_s",
+        "humanoid_steps_per_s", "env_vs_humanoid_ratio", "sweep_speedup_ratio", "peak_rss_mb",
+        "log_bytes_per_sim_s",
     ]  # fmt: skip
     for name in names:
         target = TARGETS.get(name)

@@ -236,7 +236,7 @@ def _axis_values(path: str, i: int, entry: object) -> tuple[str, tuple[Any, ...]
         )
     key = entry.get("key")
     if not isinstance(key, str) or not key:
-        raise _error(path, f"{where}.key", "must be a dotted scenario key, e.g. \"walk.dt_s\"")
+        raise _error(path, f"{where}.key", 'must be a dotted scenario key, e.g. "walk.dt_s"')
     if ("values" in entry) == ("range" in entry):
         raise _error(
             path, where, "give exactly one of values = [...] or range = [start, stop, step]"
