@@ -43,25 +43,10 @@ class IkResult:
 def _se3(
     position: np.ndarray, yaw_rad: float, roll_rad: float = 0.0, pitch_rad: float = 0.0
 ) -> mink.SE3:
-    """Pose from a position and roll-pitch-yaw (R = Rz(yaw) Ry(pitch) Rx(roll)).
-
-    The quaternion is written out directly: mink's ``SO3.from_rpy_radians`` composes
-    three exponentials and cost 40 % of a solve.
-    """
-    cr, sr = math.cos(0.5 * roll_rad), math.sin(0.5 * roll_rad)
-    cp, sp = math.cos(0.5 * pitch_rad), math.sin(0.5 * pitch_rad)
-    cy, sy = math.cos(0.5 * yaw_rad), math.sin(0.5 * yaw_rad)
-    wxyz_xyz = np.array(
-        [
-            cy * cp * cr + sy * sp * sr,
-            cy * cp * sr - sy * sp * cr,
-            cy * sp * cr + sy * cp * sr,
-            sy * cp * cr - cy * sp * sr,
-            position[0],
-            position[1],
-            position[2],
-        ]
-    )
+    """Pose from a position and roll-pitch-yaw (R = Rz(yaw) Ry(pitch) Rx(roll)), as a new
+    SE3 (the loop writes into its targets' arrays in place with :func:`_write_pose`)."""
+    wxyz_xyz = np.empty(7)
+    _write_pose(wxyz_xyz, position, yaw_rad, roll_rad, pitch_rad)
     return mink.SE3(wxyz_xyz=wxyz_xyz)
 
 
@@ -72,7 +57,11 @@ DAMPING = 1e-8
 def _write_pose(
     wxyz_xyz: np.ndarray, position: np.ndarray, yaw_rad: float, roll_rad: float, pitch_rad: float
 ) -> None:
-    """:func:`_se3`'s quaternion and position, written into an SE3's array."""
+    """A pose's quaternion (w, x, y, z) and position, written into an SE3's array.
+
+    The quaternion of R = Rz(yaw) Ry(pitch) Rx(roll) is written out directly: mink's
+    ``SO3.from_rpy_radians`` composes three exponentials and cost 40 % of a solve.
+    """
     cr, sr = math.cos(0.5 * roll_rad), math.sin(0.5 * roll_rad)
     cp, sp = math.cos(0.5 * pitch_rad), math.sin(0.5 * pitch_rad)
     cy, sy = math.cos(0.5 * yaw_rad), math.sin(0.5 * yaw_rad)

@@ -40,7 +40,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from walker.planning.footsteps import Side
-from walker.planning.geometry import project_into_polygon
+from walker.planning.geometry import (
+    Edges,
+    project_into_polygon,
+    project_into_shrunk,
+    shrunk_polygon,
+)
 from walker.planning.validation import check_range
 
 
@@ -128,51 +133,23 @@ class StabilizerOutput:
 
 
 class _PolygonProjection:
-    """:func:`~walker.planning.geometry.project_into_polygon`, with the work that
-    depends on the polygon alone (its vertices moved towards the centroid, its edges)
-    done once per polygon: the support polygon stays the same for a whole phase.
-    The arithmetic is that function's, line for line, so the result is the same."""
+    """:func:`~walker.planning.geometry.project_into_polygon`, with the polygon's own
+    work (:func:`~walker.planning.geometry.shrunk_polygon`) done once per polygon: the
+    support polygon stays the same for a whole phase."""
 
     def __init__(self) -> None:
         self._key: tuple[bytes, float] | None = None
-        self._poly: list[tuple[float, float]] = []
-        self._edges: list[tuple[float, float]] = []
+        self._poly: Edges = []
+        self._edges: Edges = []
 
     def __call__(self, point: np.ndarray, polygon: np.ndarray, margin_m: float) -> np.ndarray:
         if len(polygon) < 3:
             return project_into_polygon(point, polygon, margin_m)
         key = (np.ascontiguousarray(polygon, dtype=float).tobytes(), margin_m)
         if key != self._key:
-            verts = polygon.tolist()
-            cx = sum(v[0] for v in verts) / len(verts)
-            cy = sum(v[1] for v in verts) / len(verts)
-            poly = []
-            for vx, vy in verts:
-                dx, dy = cx - vx, cy - vy
-                n = math.hypot(dx, dy)
-                f = min(margin_m / n, 0.9) if n > 0 else 0.0
-                poly.append((vx + f * dx, vy + f * dy))
-            self._edges = [
-                (poly[(i + 1) % len(poly)][0] - vx, poly[(i + 1) % len(poly)][1] - vy)
-                for i, (vx, vy) in enumerate(poly)
-            ]
-            self._poly, self._key = poly, key
-        poly, edges = self._poly, self._edges
-        px, py = float(point[0]), float(point[1])
-        if all(
-            ex * (py - vy) - ey * (px - vx) >= 0.0
-            for (vx, vy), (ex, ey) in zip(poly, edges, strict=True)
-        ):
-            return np.array([px, py])
-        best, best_d = (px, py), math.inf
-        for (vx, vy), (ex, ey) in zip(poly, edges, strict=True):
-            t = ((px - vx) * ex + (py - vy) * ey) / max(ex * ex + ey * ey, 1e-12)
-            t = min(max(t, 0.0), 1.0)
-            qx, qy = vx + t * ex, vy + t * ey
-            dist = math.hypot(px - qx, py - qy)
-            if dist < best_d:
-                best, best_d = (qx, qy), dist
-        return np.array(best)
+            self._poly, self._edges = shrunk_polygon(polygon, margin_m)
+            self._key = key
+        return project_into_shrunk(point, self._poly, self._edges)
 
 
 class Stabilizer:

@@ -112,22 +112,21 @@ def signed_distance_inside(point_xy: Sequence[float], polygon: np.ndarray) -> fl
     return distance if inside else -distance
 
 
-def project_into_polygon(point: np.ndarray, polygon: np.ndarray, margin_m: float) -> np.ndarray:
-    """Clamp a point into a convex polygon shrunk by a margin.
+Edges = list[tuple[float, float]]
+"""A polygon's vertices or edge vectors as plain-float pairs."""
+
+
+def shrunk_polygon(polygon: np.ndarray, margin_m: float) -> tuple[Edges, Edges]:
+    """A convex polygon shrunk by a margin: each vertex moved ``margin_m`` towards the
+    centroid (at most 90 % of the way), and the edge vectors of the result.
 
     Args:
-        point: The point, shape (2,), m.
-        polygon: Convex polygon, counter-clockwise, shape (K, 2), m.
-        margin_m: How far inside the point must stay.
+        polygon: Convex polygon, counter-clockwise, shape (K, 2) with K >= 3, m.
+        margin_m: The margin, m.
 
     Returns:
-        The point itself if it lies ``margin_m`` inside, else the nearest point of the
-        shrunk polygon (approximately: every vertex is moved ``margin_m`` towards the
-        centroid). A polygon of fewer than three vertices leaves the point as it is.
+        ``(vertices, edges)`` as plain-float pairs; edge i runs from vertex i to i + 1.
     """
-    if len(polygon) < 3:
-        return np.asarray(point, dtype=float)
-    px, py = float(point[0]), float(point[1])
     verts = polygon.tolist()
     cx = sum(v[0] for v in verts) / len(verts)
     cy = sum(v[1] for v in verts) / len(verts)
@@ -141,6 +140,13 @@ def project_into_polygon(point: np.ndarray, polygon: np.ndarray, margin_m: float
         (poly[(i + 1) % len(poly)][0] - vx, poly[(i + 1) % len(poly)][1] - vy)
         for i, (vx, vy) in enumerate(poly)
     ]
+    return poly, edges
+
+
+def project_into_shrunk(point: np.ndarray, poly: Edges, edges: Edges) -> np.ndarray:
+    """The point itself if it lies inside :func:`shrunk_polygon`'s result, else the
+    nearest point of its boundary."""
+    px, py = float(point[0]), float(point[1])
     if all(
         ex * (py - vy) - ey * (px - vx) >= 0.0
         for (vx, vy), (ex, ey) in zip(poly, edges, strict=True)
@@ -155,3 +161,22 @@ def project_into_polygon(point: np.ndarray, polygon: np.ndarray, margin_m: float
         if dist < best_d:
             best, best_d = (qx, qy), dist
     return np.array(best)
+
+
+def project_into_polygon(point: np.ndarray, polygon: np.ndarray, margin_m: float) -> np.ndarray:
+    """Clamp a point into a convex polygon shrunk by a margin.
+
+    Args:
+        point: The point, shape (2,), m.
+        polygon: Convex polygon, counter-clockwise, shape (K, 2), m.
+        margin_m: How far inside the point must stay.
+
+    Returns:
+        The point itself if it lies ``margin_m`` inside, else the nearest point of the
+        shrunk polygon (approximately: every vertex is moved ``margin_m`` towards the
+        centroid, :func:`shrunk_polygon`). A polygon of fewer than three vertices leaves
+        the point as it is.
+    """
+    if len(polygon) < 3:
+        return np.asarray(point, dtype=float)
+    return project_into_shrunk(point, *shrunk_polygon(polygon, margin_m))
