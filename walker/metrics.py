@@ -41,6 +41,26 @@ def state_array(states: Sequence[Mapping[str, Any]], key: str, dim: int) -> np.n
     return out
 
 
+def log_support_polygon(
+    feet: Mapping[str, Mapping[str, Any]], contact: Mapping[str, bool], sole_size_m: Sequence[float]
+) -> np.ndarray:
+    """The support polygon of one ``/walker/state`` message: the soles in contact.
+
+    Args:
+        feet: ``{"left": {"pos": [x, y, z], "yaw": rad}, "right": {...}}``, world frame.
+        contact: ``{"left": bool, "right": bool}``.
+        sole_size_m: Sole (length, width), m.
+    """
+    return support_polygon(
+        [
+            (feet[side]["pos"][0], feet[side]["pos"][1], feet[side]["yaw"])
+            for side in _FEET
+            if contact.get(side, False)
+        ],
+        sole_size_m,
+    )
+
+
 @dataclass(frozen=True)
 class StateSeries:
     """The state records of a run as columns, from the loop's records or from a log.

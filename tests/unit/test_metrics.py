@@ -7,26 +7,14 @@ import math
 import numpy as np
 import pytest
 
-from walker.metrics import RunMetrics, StateSeries, state_array
+from walker.metrics import RunMetrics, StateSeries, log_support_polygon, state_array
 from walker.metrics import compute_metrics as _compute_metrics
-from walker.planning.geometry import convex_hull, signed_distance_inside, support_polygon
+from walker.planning.geometry import convex_hull, signed_distance_inside
 
 
 def compute_metrics(states: list, sole_size_m: tuple) -> RunMetrics:
     """compute_metrics over log-layout state records."""
     return _compute_metrics(StateSeries.from_log(states), sole_size_m)
-
-
-def _polygon(feet: dict, contact: dict, sole_size_m: tuple) -> np.ndarray:
-    """The support polygon of the feet marked in contact (log-record layout)."""
-    return support_polygon(
-        [
-            (feet[s]["pos"][0], feet[s]["pos"][1], feet[s]["yaw"])
-            for s in ("left", "right")
-            if contact.get(s, False)
-        ],
-        sole_size_m,
-    )
 
 
 SOLE_SIZE_M = (0.24, 0.14)
@@ -47,7 +35,7 @@ def signed_area(polygon: np.ndarray) -> float:
 
 
 def test_hull_of_two_aligned_feet_is_a_rectangle() -> None:
-    polygon = _polygon(feet(), {"left": True, "right": True}, SOLE_SIZE_M)
+    polygon = log_support_polygon(feet(), {"left": True, "right": True}, SOLE_SIZE_M)
     assert polygon.shape == (4, 2)
     assert signed_area(polygon) > 0  # counter-clockwise
     expected = {(0.12, 0.17), (-0.12, 0.17), (-0.12, -0.17), (0.12, -0.17)}
@@ -56,19 +44,19 @@ def test_hull_of_two_aligned_feet_is_a_rectangle() -> None:
 
 
 def test_single_support_polygon_is_the_sole() -> None:
-    polygon = _polygon(feet(), {"left": False, "right": True}, SOLE_SIZE_M)
+    polygon = log_support_polygon(feet(), {"left": False, "right": True}, SOLE_SIZE_M)
     assert signed_area(polygon) == pytest.approx(0.24 * 0.14)
     assert np.allclose(polygon.mean(axis=0), [0.0, -0.1])
 
 
 def test_rotated_sole_polygon() -> None:
-    polygon = _polygon(feet(yaw_left=math.pi / 2), {"left": True}, SOLE_SIZE_M)
+    polygon = log_support_polygon(feet(yaw_left=math.pi / 2), {"left": True}, SOLE_SIZE_M)
     extent = polygon.max(axis=0) - polygon.min(axis=0)
     assert extent == pytest.approx([0.14, 0.24])
 
 
 def test_no_contact_gives_empty_polygon() -> None:
-    polygon = _polygon(feet(), {"left": False, "right": False}, SOLE_SIZE_M)
+    polygon = log_support_polygon(feet(), {"left": False, "right": False}, SOLE_SIZE_M)
     assert polygon.shape == (0, 2)
     assert math.isnan(signed_distance_inside([0.0, 0.0], polygon))
 
@@ -81,7 +69,7 @@ def test_hull_drops_interior_and_collinear_points() -> None:
 
 
 def test_signed_distance_analytic() -> None:
-    sole = _polygon(feet(), {"right": True}, SOLE_SIZE_M)
+    sole = log_support_polygon(feet(), {"right": True}, SOLE_SIZE_M)
     centre = [0.0, -0.1]
     assert signed_distance_inside(centre, sole) == pytest.approx(0.070, abs=TOLERANCE_M)
     outside_side = [0.0, -0.1 - 0.07 - 0.010]

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 import pytest
 
-from walker.metrics import signed_distance_inside, support_polygon
+from walker.metrics import log_support_polygon, signed_distance_inside
 from walker.planning import cart_table
 from walker.planning.config import WalkConfig
 from walker.planning.footsteps import (
@@ -33,19 +33,6 @@ from walker.planning.schedule import (
     midpoint,
     sample_schedule,
 )
-
-
-def _polygon(feet: dict, contact: dict, sole_size_m: tuple) -> np.ndarray:
-    """The support polygon of the feet marked in contact (log-record layout)."""
-    return support_polygon(
-        [
-            (feet[s]["pos"][0], feet[s]["pos"][1], feet[s]["yaw"])
-            for s in ("left", "right")
-            if contact.get(s, False)
-        ],
-        sole_size_m,
-    )
-
 
 CONFIG = WalkConfig(com_height_m=0.74)
 SOLE_SIZE_M = (0.24, 0.14)  # models/hrp2l/README.md (unit tests do not load the model)
@@ -178,7 +165,7 @@ def worst_polygon_margin(switches: list[Switch], until_s: float) -> tuple[float,
                 "left": {"pos": s.left_foot[i, :3], "yaw": s.left_foot[i, 3]},
                 "right": {"pos": s.right_foot[i, :3], "yaw": s.right_foot[i, 3]},
             }
-            polygon = _polygon(feet, contact, SOLE_SIZE_M)
+            polygon = log_support_polygon(feet, contact, SOLE_SIZE_M)
             d = signed_distance_inside(p.zmp_planned[i], polygon)
             if d < worst:
                 worst, when = d, float(p.t[i])

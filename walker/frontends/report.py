@@ -21,8 +21,8 @@ import numpy as np
 
 from walker.errors import WalkerError
 from walker.logs.reader import WalkerLog
-from walker.metrics import StateSeries, compute_metrics, state_array
-from walker.planning.geometry import sole_corners, support_polygon
+from walker.metrics import StateSeries, compute_metrics, log_support_polygon, state_array
+from walker.planning.geometry import sole_corners
 
 _POLYGON_PERIOD_S = 0.5
 _DPI = 120
@@ -391,14 +391,7 @@ def _draw_ground(
             feet, contact = states[i].get("feet"), states[i].get("contact")
             if not feet or not contact:
                 continue
-            polygon = support_polygon(
-                [
-                    (feet[side]["pos"][0], feet[side]["pos"][1], feet[side]["yaw"])
-                    for side in ("left", "right")
-                    if contact.get(side)
-                ],
-                sole_size_m,
-            )
+            polygon = log_support_polygon(feet, contact, sole_size_m)
             if len(polygon) >= 3:
                 ax.add_patch(
                     polygon_patch(
