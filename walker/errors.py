@@ -41,6 +41,24 @@ class ScenarioError(WalkerError):
         super().__init__(f"{where}: {message}")
 
 
+class DescriptionError(WalkerError):
+    """A robot description (``models/<name>/robot.toml``) is missing or invalid, or
+    names something its model lacks.
+
+    Args:
+        path: The description file.
+        key: The dotted key at fault (``"legs.left"``), or ``None`` for the whole file.
+        message: What is wrong and what is allowed.
+    """
+
+    def __init__(self, path: str, key: str | None, message: str) -> None:
+        self.path = str(path)
+        self.key = key
+        self.message = message
+        where = f"{self.path}: {key}" if key else self.path
+        super().__init__(f"{where}: {message}")
+
+
 class WalkParameterError(WalkerError, ValueError):
     """Walk parameters (sx, sy, stheta) beyond the robot's reach."""
 

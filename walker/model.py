@@ -1,14 +1,18 @@
-"""The MJCF model and every name walker looks up in it, in one place.
+"""The compiled robot and every name walker looks up in it, in one place.
 
-Nothing else in walker indexes ``qpos``/``qvel``/``sensordata`` by a magic number:
-it asks :class:`RobotModel` for the addresses, which are looked up by name once.
+The robot's own names (its pelvis, its leg joints) come from its description
+(``models/<name>/robot.toml``, :mod:`walker.robots.description`); the names of what
+the builder adds (sole sites, F/T and contact sensors, the ``home`` keyframe) are
+walker's, in :mod:`walker.robots.builder`. Nothing else in walker indexes
+``qpos``/``qvel``/``sensordata`` by a magic number: it asks :class:`RobotModel` for
+the addresses, which are looked up by name once.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import os
-import re
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
@@ -16,119 +20,168 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from walker.control.leg_ik import LegChain, leg_chain
 from walker.errors import ModelError
 from walker.planning.footsteps import Side
+from walker.robots import DEFAULT_ROBOT, find_description, models_dir
+from walker.robots.builder import (
+    ACCEL_SENSOR,
+    COM_SENSOR,
+    COM_VEL_SENSOR,
+    CONTACT_SENSOR,
+    FORCE_SENSOR,
+    FT_SITE,
+    GYRO_SENSOR,
+    HOME_KEY,
+    SOLE_GEOM,
+    SOLE_SITE,
+    TORQUE_SENSOR,
+    build_model,
+)
+from walker.robots.description import ModelSource, RobotDescription
 
 SIDES: tuple[Side, Side] = ("left", "right")
-LEG_JOINTS = ("hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll")
-JOINT_NAMES = tuple(f"{side}_{j}" for side in SIDES for j in LEG_JOINTS)
-ROOT_JOINT = "root"
-PELVIS_BODY = "pelvis"
-FOOT_BODY = {"left": "left_foot", "right": "right_foot"}
-SOLE_SITE = {"left": "left_sole", "right": "right_sole"}
-SOLE_GEOM = {"left": "left_sole", "right": "right_sole"}
-FT_SITE = {"left": "left_ankle_ft", "right": "right_ankle_ft"}
-FORCE_SENSOR = {"left": "left_ankle_force", "right": "right_ankle_force"}
-TORQUE_SENSOR = {"left": "left_ankle_torque", "right": "right_ankle_torque"}
-CONTACT_SENSOR = {"left": "left_foot_contact", "right": "right_foot_contact"}
-COM_SENSOR = "com"
-COM_VEL_SENSOR = "com_vel"
-GYRO_SENSOR = "imu_gyro"
-ACCEL_SENSOR = "imu_accel"
-HOME_KEY = "home"
+__all__ = [
+    "ACCEL_SENSOR",
+    "COM_SENSOR",
+    "COM_VEL_SENSOR",
+    "CONTACT_SENSOR",
+    "FORCE_SENSOR",
+    "FT_SITE",
+    "GYRO_SENSOR",
+    "HOME_KEY",
+    "SIDES",
+    "SOLE_GEOM",
+    "SOLE_SITE",
+    "TORQUE_SENSOR",
+    "LegGeometry",
+    "RobotModel",
+]
+CLOSED_FORM_TOLERANCE = 1e-9
+"""How exactly a leg must have HRP-2's structure for the closed-form IK, m and rad."""
 
 
 def default_model_dir() -> Path:
-    """``models/hrp2l`` of this checkout, or ``$WALKER_MODEL_DIR`` when set."""
-    env = os.environ.get("WALKER_MODEL_DIR")
-    if env:
-        return Path(env)
-    return Path(__file__).resolve().parents[1] / "models" / "hrp2l"
+    """``models/hrp2l`` of this checkout (the reference robot's folder)."""
+    return models_dir() / DEFAULT_ROBOT
 
 
 def default_scene_path() -> Path:
-    """The scene (floor, light, robot) that simulations load."""
+    """The reference robot's MJCF scene."""
     return default_model_dir() / "scene.xml"
 
 
 @dataclass(frozen=True)
 class LegGeometry:
-    """Dimensions of one leg, read from the compiled model (all in the pelvis frame).
+    """One leg of HRP-2's kind, for the closed-form IK (all in the pelvis frame).
 
     Attributes:
         hip_in_pelvis_m: Hip joint centre, where the three hip axes intersect, (3,).
         thigh_m: Hip to knee.
         shank_m: Knee to ankle.
         ankle_to_sole_m: Ankle joint centre to the sole, along the foot's -z.
+        ankle_in_sole_m: The ankle centre in the sole frame, (3,) (x, y may be nonzero
+            when the sole is not centred under the ankle).
     """
 
     hip_in_pelvis_m: np.ndarray
     thigh_m: float
     shank_m: float
     ankle_to_sole_m: float
+    ankle_in_sole_m: np.ndarray
 
 
-def _locate_compile_error(path: Path, exc: ValueError) -> tuple[str, str]:
-    """The file at fault and MuJoCo's message, in one line.
+def closed_form_geometry(chain: LegChain) -> LegGeometry | None:
+    """The leg's dimensions when HRP-2's closed-form IK applies to it, else ``None``.
 
-    MuJoCo reports an error inside an ``<include>``d file (a user's edited
-    ``hrp2l.xml`` under ``scene.xml``) at "line 0" and without the file's name. The
-    included files are then compiled alone, which gives the file and the line (an
-    error MuJoCo places at a line of ``path`` itself is left as it is).
-
-    Returns:
-        ``(where, message)``: ``"<file>"``, or ``"<included> (included from <file>)"``.
+    It applies when, at zero angles and in the pelvis frame, the joints are hip yaw (z),
+    roll (x), pitch (y) about one point, the knee (y) straight below it, ankle pitch (y)
+    and roll (x) about one point straight below the knee, and the sole frame is the
+    pelvis frame's orientation.
     """
-    message = " ".join(str(exc).split())
-    line = re.search(r"line (\d+)", message)
-    if line is not None and int(line.group(1)) > 0:
-        return str(path), message  # the error is in this file, at that line
-    try:
-        includes = [e.get("file", "") for e in ET.parse(path).getroot().iter("include")]
-    except (ET.ParseError, OSError):
-        return str(path), message
-    for name in includes:
-        included = path.parent / name
-        if not name or not included.is_file():
-            continue
-        try:
-            mujoco.MjModel.from_xml_path(str(included))
-        except ValueError as inner:
-            return f"{included} (included from {path})", " ".join(str(inner).split())
-    return str(path), message
+    from walker.control.leg_ik import chain_forward
+
+    R, _, axes, anchors = chain_forward(chain, np.zeros((1, 6)))
+    axes, anchors = axes[0], anchors[0]
+    expected = np.array([[0, 0, 1], [1, 0, 0], [0, 1, 0], [0, 1, 0], [0, 1, 0], [1, 0, 0]])
+    tol = CLOSED_FORM_TOLERANCE
+    hip, knee, ankle = anchors[0], anchors[3], anchors[4]
+    if (
+        np.abs(axes - expected).max() > tol
+        or np.abs(anchors[:3] - hip).max() > tol
+        or np.abs(anchors[5] - ankle).max() > tol
+        or np.abs(knee[:2] - hip[:2]).max() > tol
+        or np.abs(ankle[:2] - hip[:2]).max() > tol
+        or np.abs(R[0] - np.eye(3)).max() > tol
+    ):
+        return None
+    # In the foot's own frame (exact for a hand-written model's round numbers).
+    ankle_in_sole = chain.sole_rot.T @ (chain.anchor[5] - chain.sole_pos)
+    return LegGeometry(
+        hip_in_pelvis_m=hip.copy(),
+        thigh_m=float(np.linalg.norm(knee - hip)),
+        shank_m=float(np.linalg.norm(ankle - knee)),
+        ankle_to_sole_m=float(ankle_in_sole[2]),
+        ankle_in_sole_m=ankle_in_sole,
+    )
 
 
 class RobotModel:
-    """A compiled model with the addresses walker needs, looked up by name once.
+    """A compiled robot with the addresses walker needs, looked up by name once.
 
     Args:
-        path: MJCF scene file; defaults to :func:`default_scene_path`.
+        path: An MJCF scene to load instead of the description's own source (it must
+            use the description's names); ``None`` builds the description's model.
+        robot: The robot: a name under ``models/`` (default ``hrp2l``) or a description.
 
     Raises:
-        ModelError: The file is missing, fails to compile (MuJoCo's message is kept),
+        DescriptionError: No such robot, or its description is invalid.
+        ModelError: The model is missing, fails to compile (MuJoCo's message is kept),
             or lacks a joint, site, sensor or keyframe that walker needs.
     """
 
-    def __init__(self, path: str | os.PathLike[str] | None = None) -> None:
-        self.path = Path(path) if path is not None else default_scene_path()
-        if self.path.is_dir():
-            raise ModelError(f"{self.path}: is a directory; expected an MJCF .xml file")
-        if not self.path.is_file():
-            raise ModelError(f"{self.path}: model file not found")
-        try:
-            self.model = mujoco.MjModel.from_xml_path(str(self.path))
-        except ValueError as exc:
-            where, message = _locate_compile_error(self.path, exc)
-            raise ModelError(f"{where}: MuJoCo could not compile the model: {message}") from exc
+    def __init__(
+        self,
+        path: str | os.PathLike[str] | None = None,
+        robot: str | RobotDescription | None = None,
+    ) -> None:
+        description = (
+            robot if isinstance(robot, RobotDescription) else find_description(robot or DEFAULT_ROBOT)
+        )
+        if path is not None:
+            scene = Path(path)
+            if scene.is_dir():
+                raise ModelError(f"{scene}: is a directory; expected an MJCF .xml file")
+            if not scene.is_file():
+                raise ModelError(f"{scene}: model file not found")
+            description = dataclasses.replace(description, source=ModelSource(mjcf=scene.resolve()))
+        self.description = description
+        self.name = description.name
+        self.path = Path(path) if path is not None else description.path
+        self.model = build_model(description)
         m = self.model
+        self.joint_names: tuple[str, ...] = description.joint_names
+        self.pelvis_name = description.pelvis_body
         try:
-            self.root_qpos = int(m.jnt_qposadr[m.joint(ROOT_JOINT).id])
-            self.root_dof = int(m.jnt_dofadr[m.joint(ROOT_JOINT).id])
-            self.joint_qpos = np.array([m.jnt_qposadr[m.joint(n).id] for n in JOINT_NAMES])
-            self.joint_dof = np.array([m.jnt_dofadr[m.joint(n).id] for n in JOINT_NAMES])
-            self.actuator = np.array([m.actuator(n).id for n in JOINT_NAMES])
-            self.pelvis_body = m.body(PELVIS_BODY).id
-            self.foot_body = {s: m.body(FOOT_BODY[s]).id for s in SIDES}
+            self.pelvis_body = m.body(self.pelvis_name).id
+            free = [
+                j
+                for j in range(m.njnt)
+                if m.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE
+                and int(m.jnt_bodyid[j]) == self.pelvis_body
+            ]
+            if not free:
+                raise KeyError(f"a free joint on {self.pelvis_name!r}")
+            self.root_joint = free[0]
+            self.root_qpos = int(m.jnt_qposadr[free[0]])
+            self.root_dof = int(m.jnt_dofadr[free[0]])
+            self.joint_qpos = np.array([m.jnt_qposadr[m.joint(n).id] for n in self.joint_names])
+            self.joint_dof = np.array([m.jnt_dofadr[m.joint(n).id] for n in self.joint_names])
+            actuated = {int(m.actuator_trnid[i, 0]): i for i in range(m.nu)}
+            self.actuator = np.array([actuated[m.joint(n).id] for n in self.joint_names])
+            self.foot_body = {
+                s: int(m.jnt_bodyid[m.joint(description.leg_joints[s][-1]).id]) for s in SIDES
+            }
             self.sole_site = {s: m.site(SOLE_SITE[s]).id for s in SIDES}
             self.sole_geom = {s: m.geom(SOLE_GEOM[s]).id for s in SIDES}
             self.ft_site = {s: m.site(FT_SITE[s]).id for s in SIDES}
@@ -145,36 +198,60 @@ class RobotModel:
                 )
             }
             self.home_key = m.key(HOME_KEY).id
-            self.leg = {side: self._leg_geometry(side) for side in SIDES}
         except KeyError as exc:
             raise ModelError(f"{self.path}: the model lacks a required element: {exc}") from exc
+        # Joints outside the legs, held at their home angles by their servos.
+        legs = set(self.joint_names)
+        self.upper_joint_names = tuple(
+            m.joint(j).name
+            for j in range(m.njnt)
+            if m.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE and m.joint(j).name not in legs
+        )
+        self.chain = {
+            s: leg_chain(m, self.pelvis_name, description.leg_joints[s], SOLE_SITE[s])
+            for s in SIDES
+        }
+        geometry = {s: closed_form_geometry(self.chain[s]) for s in SIDES}
+        # The closed-form horizon IK where both legs have HRP-2's structure.
+        self.leg: dict[str, LegGeometry] | None = (
+            {s: g for s, g in geometry.items() if g is not None}
+            if all(g is not None for g in geometry.values())
+            else None
+        )
         self.total_mass_kg = float(m.body_subtreemass[self.pelvis_body])
         home = mujoco.MjData(m)
         self.reset_home(home)
+        self.home_qpos = home.qpos.copy()
         # The default cart height z_c: the CoM height at the ``home`` keyframe, m.
         self.home_com_height_m = float(home.subtree_com[self.pelvis_body][2])
         self.sha256 = hashlib.sha256(self._model_text()).hexdigest()
+        self.sole_size_m = (description.sole.length_m, description.sole.width_m)
         geom = m.geom(self.sole_geom["left"])
-        self.sole_size_m = (2.0 * float(geom.size[0]), 2.0 * float(geom.size[1]))
+        if geom.type == mujoco.mjtGeom.mjGEOM_BOX:  # an MJCF's own sole box decides
+            self.sole_size_m = (2.0 * float(geom.size[0]), 2.0 * float(geom.size[1]))
         self.body_names = tuple(m.body(i).name for i in range(m.nbody))
-        self.joint_range = np.array([m.jnt_range[m.joint(n).id] for n in JOINT_NAMES])
+        self.joint_range = np.array([m.jnt_range[m.joint(n).id] for n in self.joint_names])
+        self.ankle_index = {
+            s: (self.joint_names.index(description.leg_joints[s][4]),
+                self.joint_names.index(description.leg_joints[s][5]))
+            for s in SIDES
+        }  # fmt: skip
 
     def _model_text(self) -> bytes:
-        texts = [self.path.read_bytes()]
-        robot = self.path.parent / "hrp2l.xml"
-        if robot.is_file() and robot != self.path:
-            texts.append(robot.read_bytes())
+        """The description and the source files: what the model was built from."""
+        source = self.description.source
+        texts = [self.description.path.read_bytes()] if self.description.path.is_file() else []
+        if source.mjcf is not None:
+            texts.append(source.mjcf.read_bytes())
+            try:
+                includes = [e.get("file", "") for e in ET.parse(source.mjcf).getroot().iter("include")]
+            except (ET.ParseError, OSError):
+                includes = []
+            for name in includes:
+                included = source.mjcf.parent / name
+                if name and included.is_file():
+                    texts.append(included.read_bytes())
         return b"".join(texts)
-
-    def _leg_geometry(self, side: Side) -> LegGeometry:
-        m = self.model
-        hip = m.body(f"{side}_hip_yaw_link").pos.copy()
-        for name in (f"{side}_hip_roll_link", f"{side}_thigh"):
-            hip = hip + m.body(name).pos
-        thigh = float(np.linalg.norm(m.body(f"{side}_shank").pos))
-        shank = float(np.linalg.norm(m.body(f"{side}_ankle_pitch_link").pos))
-        sole = m.site(SOLE_SITE[side]).pos
-        return LegGeometry(hip, thigh, shank, float(-sole[2]))
 
     def sensor_data(self, data: mujoco.MjData, name: str) -> np.ndarray:
         """A copy of one sensor's output."""
@@ -187,5 +264,5 @@ class RobotModel:
         mujoco.mj_forward(self.model, data)
 
     def joint_positions(self, data: mujoco.MjData) -> np.ndarray:
-        """The 12 leg joint angles in :data:`JOINT_NAMES` order."""
+        """The 12 leg joint angles in :attr:`joint_names` order."""
         return data.qpos[self.joint_qpos].copy()

@@ -22,7 +22,7 @@ from mink import constants as mink_constants
 from mink.configuration import _native as mink_native
 
 from walker.control.vec import norm
-from walker.model import PELVIS_BODY, SIDES, SOLE_SITE, RobotModel
+from walker.model import SIDES, SOLE_SITE, RobotModel
 
 
 @dataclass(frozen=True)
@@ -30,7 +30,7 @@ class IkResult:
     """One IK solve.
 
     Attributes:
-        q_joints: The 12 joint references, in :data:`walker.model.JOINT_NAMES` order.
+        q_joints: The 12 leg joint references, in ``RobotModel.joint_names`` order.
         com_world: CoM of the IK configuration (the planned multi-body CoM), (3,).
         error_m: Largest position error among the pelvis and sole targets.
     """
@@ -94,7 +94,7 @@ class LoopIk:
         robot.reset_home(data)
         self.configuration.update(data.qpos.copy())
         self.pelvis_task = mink.FrameTask(
-            PELVIS_BODY, "body", position_cost=1.0, orientation_cost=1.0
+            robot.pelvis_name, "body", position_cost=1.0, orientation_cost=1.0
         )
         self.sole_tasks = {
             side: mink.FrameTask(SOLE_SITE[side], "site", position_cost=1.0, orientation_cost=1.0)

@@ -10,6 +10,9 @@ Pure numpy: rotations are (N, 3, 3) arrays.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import Any
+
 import numpy as np
 
 
@@ -85,3 +88,266 @@ def leg_ik(
     hip_roll = np.arctan2(R[:, 2, 1], -R[:, 0, 1] * sz + R[:, 1, 1] * cz)
     hip_pitch = np.arctan2(-R[:, 2, 0], R[:, 2, 2])
     return np.stack([hip_yaw, hip_roll, hip_pitch, knee, ankle_pitch, ankle_roll], axis=1)
+
+
+# --------------------------------------------------------------------------- any 6-DOF leg
+
+
+@dataclass(frozen=True)
+class LegChain:
+    """The kinematic chain of one leg, from the pelvis frame to the sole frame.
+
+    Joint k rotates its body about ``axis[k]`` through ``anchor[k]`` (both in that
+    body's frame); at zero angles body k sits at ``(rel_rot[k], rel_pos[k])`` in the
+    frame of body k - 1 (body -1 is the pelvis). The sole frame is
+    ``(sole_rot, sole_pos)`` in the last body's frame (the foot).
+
+    Attributes:
+        rel_rot: Shape (6, 3, 3).
+        rel_pos: Shape (6, 3), m.
+        axis: Unit joint axes, shape (6, 3).
+        anchor: Joint anchors, shape (6, 3), m.
+        sole_rot: Shape (3, 3).
+        sole_pos: Shape (3,), m.
+        lower_rad: Joint lower limits, shape (6,).
+        upper_rad: Joint upper limits, shape (6,).
+    """
+
+    rel_rot: np.ndarray
+    rel_pos: np.ndarray
+    axis: np.ndarray
+    anchor: np.ndarray
+    sole_rot: np.ndarray
+    sole_pos: np.ndarray
+    lower_rad: np.ndarray
+    upper_rad: np.ndarray
+
+
+def leg_chain(model: Any, pelvis_body: str, joints: tuple[str, ...], sole_site: str = "") -> LegChain:
+    """Read a leg's chain from a compiled MuJoCo model.
+
+    Args:
+        model: The ``mujoco.MjModel``.
+        pelvis_body: The floating base's body name.
+        joints: The six hinge joints, hip to ankle, each on its own body, the bodies a
+            chain below the pelvis (bodies between them without joints are folded in).
+        sole_site: The sole site (on the foot body or a body fixed below it).
+
+    Returns:
+        The chain at zero joint angles.
+    """
+    bodies = [int(model.jnt_bodyid[model.joint(n).id]) for n in joints]
+    pelvis = model.body(pelvis_body).id
+
+    def pose_in(parent: int, child: int) -> tuple[np.ndarray, np.ndarray]:
+        """Child body frame in an ancestor's frame at zero joint angles."""
+        R, p = np.eye(3), np.zeros(3)
+        b = child
+        while b != parent:
+            if b == 0:
+                raise ValueError(f"body {model.body(child).name!r} is not below the chain")
+            q = model.body_quat[b]
+            Rb = _quat_to_mat(q)
+            R, p = Rb @ R, Rb @ p + model.body_pos[b]
+            b = int(model.body_parentid[b])
+        return R, p
+
+    rel_rot, rel_pos = np.empty((6, 3, 3)), np.empty((6, 3))
+    parent = pelvis
+    for k, b in enumerate(bodies):
+        rel_rot[k], rel_pos[k] = pose_in(parent, b)
+        parent = b
+    ids = [model.joint(n).id for n in joints]
+    site = model.site(sole_site).id
+    if int(model.site_bodyid[site]) != bodies[-1]:
+        R_site, p_site = pose_in(bodies[-1], int(model.site_bodyid[site]))
+    else:
+        R_site, p_site = np.eye(3), np.zeros(3)
+    sole_rot = R_site @ _quat_to_mat(model.site_quat[site])
+    sole_pos = R_site @ model.site_pos[site] + p_site
+    axis = np.array([model.jnt_axis[i] for i in ids], dtype=float)
+    axis /= np.linalg.norm(axis, axis=1, keepdims=True)
+    return LegChain(
+        rel_rot=rel_rot,
+        rel_pos=rel_pos,
+        axis=axis,
+        anchor=np.array([model.jnt_pos[i] for i in ids], dtype=float),
+        sole_rot=sole_rot,
+        sole_pos=sole_pos,
+        lower_rad=np.array([model.jnt_range[i][0] for i in ids], dtype=float),
+        upper_rad=np.array([model.jnt_range[i][1] for i in ids], dtype=float),
+    )
+
+
+def _quat_to_mat(q: np.ndarray) -> np.ndarray:
+    w, x, y, z = (float(c) for c in q)
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+def _axis_angle(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    """Rotations about one unit axis by angles (N,), shape (N, 3, 3) (Rodrigues)."""
+    x, y, z = axis
+    K = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+    s, c = np.sin(angle)[:, None, None], np.cos(angle)[:, None, None]
+    return np.eye(3) + s * K + (1.0 - c) * (K @ K)
+
+
+def chain_forward(
+    chain: LegChain, q: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Sole pose and joint axes of a leg, in the pelvis frame, for joint angles q.
+
+    Body k's frame is :math:`T_k = T_{k-1}\\, T^{rel}_k\\, \\mathrm{Rot}(a_k, q_k)` about
+    its anchor :math:`o_k`: :math:`p \\mapsto o_k + R(a_k, q_k)(p - o_k)`.
+
+    Args:
+        chain: The leg.
+        q: Joint angles, shape (N, 6).
+
+    Returns:
+        ``(R_sole, p_sole, axes, anchors)``: shapes (N, 3, 3), (N, 3), (N, 6, 3),
+        (N, 6, 3), all in the pelvis frame.
+    """
+    n = q.shape[0]
+    R = np.broadcast_to(np.eye(3), (n, 3, 3))
+    p = np.zeros((n, 3))
+    axes, anchors = np.empty((n, 6, 3)), np.empty((n, 6, 3))
+    for k in range(6):
+        p = p + R @ chain.rel_pos[k]
+        R = R @ chain.rel_rot[k]
+        o = chain.anchor[k]
+        anchors[:, k] = p + R @ o
+        axes[:, k] = R @ chain.axis[k]
+        Rj = _axis_angle(chain.axis[k], q[:, k])
+        p = p + np.einsum("nij,nj->ni", R, o - np.einsum("nij,j->ni", Rj, o))
+        R = R @ Rj
+    p_sole = p + R @ chain.sole_pos
+    return R @ chain.sole_rot, p_sole, axes, anchors
+
+
+def bent_knee_start(chain: LegChain, knee_rad: float = 0.6) -> np.ndarray:
+    """A first guess away from the stretched leg's singularity, shape (6,).
+
+    The knee (4th joint) bent by ``knee_rad`` (towards the middle of its range), the hip
+    pitch (the hip joint whose axis is nearest y) and the ankle pitch by half that the
+    other way, so that the sole stays level.
+    """
+    q = np.zeros(6)
+    knee_sign = 1.0 if chain.upper_rad[3] > -chain.lower_rad[3] else -1.0
+    q[3] = knee_sign * knee_rad
+    hip_pitch = int(np.argmax(np.abs(chain.axis[:3, 1])))
+    q[hip_pitch] = -0.5 * q[3] * np.sign(chain.axis[hip_pitch, 1]) * np.sign(chain.axis[3, 1])
+    q[4] = -0.5 * q[3] * np.sign(chain.axis[4, 1]) * np.sign(chain.axis[3, 1])
+    return q
+
+
+class NumericLegIk:
+    """Batched damped Newton IK of any 6-DOF leg: the sole pose from the pelvis pose.
+
+    Every sample of a horizon is solved at once (numpy over the sample axis). Each
+    iteration solves :math:`(J^T J + \\lambda I)\\,\\Delta q = J^T e` with the geometric
+    Jacobian :math:`J_k = [a_k \\times (p - o_k);\\ a_k]` and the error
+    :math:`e = [p^* - p;\\ \\log(R^* R^T)^\\vee]`, all in the pelvis frame. The start
+    is the previous call's solution when the horizon has the same length (the
+    multi-body correction's passes move the pelvis by millimetres, so one or two
+    iterations converge), else ``q_start`` or the zero pose; a sample whose guess is
+    poor converges in a few more iterations, since the leg has no nearby second
+    solution while the knee stays bent.
+
+    Args:
+        chain: The leg.
+        tolerance: Largest position (m) and orientation (rad) error accepted.
+        max_iterations: Iterations before giving up (the result is then the nearest
+            configuration found, as the closed form's stretched knee is).
+        damping: Levenberg-Marquardt damping :math:`\\lambda`.
+    """
+
+    def __init__(
+        self,
+        chain: LegChain,
+        tolerance: float = 1e-10,
+        max_iterations: int = 30,
+        damping: float = 1e-9,
+    ) -> None:
+        self.chain = chain
+        self.tolerance = tolerance
+        self.max_iterations = max_iterations
+        self.damping = damping
+        self._last: np.ndarray | None = None
+        self.iterations_used = 0
+
+    def advance(self, samples: int) -> None:
+        """The next horizon starts ``samples`` later: drop them from the warm start."""
+        if self._last is not None and 0 < samples < self._last.shape[0]:
+            self._last = self._last[samples:]
+
+    @property
+    def warm_start(self) -> np.ndarray | None:
+        """The last solution, the next call's start, shape (N, 6); ``None`` before."""
+        return self._last
+
+    def solve(
+        self,
+        p_world_pelvis: np.ndarray,
+        R_world_pelvis: np.ndarray,
+        p_world_sole: np.ndarray,
+        R_world_sole: np.ndarray,
+        q_start: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """Joint angles that put the sole on its target, shape (N, 6).
+
+        Args:
+            p_world_pelvis: Pelvis origins, shape (N, 3).
+            R_world_pelvis: Pelvis orientations, shape (N, 3, 3).
+            p_world_sole: Sole targets, shape (N, 3).
+            R_world_sole: Sole orientations, shape (N, 3, 3).
+            q_start: Initial guess, shape (N, 6) or (6,).
+        """
+        n = p_world_pelvis.shape[0]
+        Rt = R_world_pelvis.transpose(0, 2, 1)
+        p_target = np.einsum("nij,nj->ni", Rt, p_world_sole - p_world_pelvis)
+        R_target = Rt @ R_world_sole
+        if q_start is not None:
+            q = np.broadcast_to(np.asarray(q_start, dtype=float), (n, 6)).copy()
+        elif self._last is not None:
+            # The previous horizon at the same samples, its last sample beyond it.
+            q = np.empty((n, 6))
+            m = min(n, self._last.shape[0])
+            q[:m] = self._last[:m]
+            q[m:] = self._last[-1]
+        else:
+            q = np.broadcast_to(bent_knee_start(self.chain), (n, 6)).copy()
+        eye = self.damping * np.eye(6)
+        error = np.empty((n, 6))
+        for iteration in range(self.max_iterations + 1):
+            R, p, axes, anchors = chain_forward(self.chain, q)
+            error[:, :3] = p_target - p
+            E = R_target @ R.transpose(0, 2, 1)
+            # log(E)^vee: the rotation vector of the orientation error.
+            vee = 0.5 * np.stack(
+                [E[:, 2, 1] - E[:, 1, 2], E[:, 0, 2] - E[:, 2, 0], E[:, 1, 0] - E[:, 0, 1]], 1
+            )
+            cos = np.clip(0.5 * (np.trace(E, axis1=1, axis2=2) - 1.0), -1.0, 1.0)
+            angle = np.arccos(cos)
+            sin = np.sin(angle)
+            scale = np.where(sin > 1e-9, angle / np.maximum(sin, 1e-12), 1.0)
+            error[:, 3:] = vee * scale[:, None]
+            if np.max(np.abs(error)) < self.tolerance or iteration == self.max_iterations:
+                break
+            J = np.empty((n, 6, 6))
+            J[:, :3, :] = np.cross(axes, p[:, None, :] - anchors).transpose(0, 2, 1)
+            J[:, 3:, :] = axes.transpose(0, 2, 1)
+            Jt = J.transpose(0, 2, 1)
+            dq = np.linalg.solve(Jt @ J + eye, np.einsum("nij,nj->ni", Jt, error)[..., None])
+            dq = dq[..., 0]
+            # A Newton step beyond 0.3 rad leaves the region where it is a good model.
+            q += dq * np.minimum(1.0, 0.3 / np.maximum(np.max(np.abs(dq), axis=1), 1e-12))[:, None]
+        self.iterations_used = iteration
+        self._last = q.copy()
+        return q

@@ -2,7 +2,9 @@
 ZMP correction of the cart-table CoM.
 
 1. The pelvis follows the cart CoM with the constant CoM-in-pelvis offset measured at
-   ``home``; the soles follow the pattern; closed-form leg IK gives the joints.
+   ``home``; the soles follow the pattern; leg IK gives the joints: the closed form
+   where the legs have HRP-2's intersecting axes, else the batched numeric IK
+   (:class:`walker.control.leg_ik.NumericLegIk`), warm-started from the last pass.
 2. Velocities and accelerations come from central differences of the configurations.
 3. ``mj_inverse`` on a copy of the model with contacts disabled gives, at the free
    joint, the whole external wrench the ground must supply. Its force part is in the
@@ -22,7 +24,7 @@ from dataclasses import dataclass, replace
 import mujoco
 import numpy as np
 
-from walker.control.leg_ik import leg_ik, rot_z
+from walker.control.leg_ik import NumericLegIk, leg_ik, rot_z
 from walker.model import SIDES, RobotModel
 from walker.planning.pattern import Pattern, StartConstrainedSolver, apply_correction
 
@@ -72,6 +74,14 @@ class MultibodyZmp:
         self.com_height_m = float(self.data.subtree_com[pelvis][2])
         self.pelvis_height_m = float(self.data.xpos[pelvis][2])
         self.timing_ms: dict[str, float] = {"ik": 0.0, "inverse_dynamics": 0.0, "solve": 0.0}
+        # Legs without HRP-2's structure: the numeric IK, one solver (and warm start) a leg.
+        self.numeric_ik = (
+            {side: NumericLegIk(robot.chain[side]) for side in SIDES} if robot.leg is None else None
+        )
+        self._horizon_start_s: float | None = None
+        self._home_joints = {
+            side: robot.home_qpos[robot.joint_qpos[6 * k : 6 * k + 6]] for k, side in enumerate(SIDES)
+        }
 
     def set_com_height(self, com_height_m: float) -> None:
         """Walk with the CoM at ``com_height_m``: the pelvis moves by the difference from
@@ -92,7 +102,7 @@ class MultibodyZmp:
         return pos, yaw
 
     def motion(self, pattern: Pattern) -> HorizonMotion:
-        """Configurations of the pattern by closed-form leg IK, with central differences.
+        """Configurations of the pattern by leg IK, with central differences.
 
         One sample before the horizon is built from the executing pattern's CoM
         (``com_before``) with the feet of sample 0, which are at rest at a regeneration
@@ -107,17 +117,37 @@ class MultibodyZmp:
         yaw = np.concatenate([yaw[:1], yaw])
         R_pelvis = rot_z(yaw)
         qpos = np.zeros((n + 1, m.nq))
+        if robot.upper_joint_names:
+            qpos[:] = robot.home_qpos  # the upper body held at home
         qpos[:, robot.root_qpos : robot.root_qpos + 3] = pos
         qpos[:, robot.root_qpos + 3] = np.cos(0.5 * yaw)
         qpos[:, robot.root_qpos + 6] = np.sin(0.5 * yaw)
         feet = {"left": pattern.sampled.left_foot, "right": pattern.sampled.right_foot}
+        if self.numeric_ik is not None:
+            # Warm starts at the same times: a new horizon starts later than the last.
+            t0 = float(pattern.t[0])
+            if self._horizon_start_s is not None:
+                shift = int(round((t0 - self._horizon_start_s) / dt))
+                for ik in self.numeric_ik.values():
+                    ik.advance(shift)
+            self._horizon_start_s = t0
         for k, side in enumerate(SIDES):
-            leg = robot.leg[side]
             sole = np.concatenate([feet[side][:1], feet[side]])
-            hip = pos + R_pelvis @ leg.hip_in_pelvis_m
-            ankle = sole[:, :3].copy()
-            ankle[:, 2] += leg.ankle_to_sole_m
-            angles = leg_ik(hip, R_pelvis, ankle, rot_z(sole[:, 3]), leg.thigh_m, leg.shank_m)
+            R_sole = rot_z(sole[:, 3])
+            if self.numeric_ik is not None:
+                ik = self.numeric_ik[side]
+
+                start = self._home_joints[side] if ik.warm_start is None else None
+                angles = ik.solve(pos, R_pelvis, sole[:, :3], R_sole, q_start=start)
+            else:
+                leg = robot.leg[side]
+                hip = pos + R_pelvis @ leg.hip_in_pelvis_m
+                ankle = sole[:, :3].copy()
+                if leg.ankle_in_sole_m[0] == 0.0 and leg.ankle_in_sole_m[1] == 0.0:
+                    ankle[:, 2] += leg.ankle_to_sole_m
+                else:
+                    ankle += R_sole @ leg.ankle_in_sole_m
+                angles = leg_ik(hip, R_pelvis, ankle, R_sole, leg.thigh_m, leg.shank_m)
             qpos[:, robot.joint_qpos[6 * k : 6 * k + 6]] = angles
         # Generalised coordinates minus the quaternion, plus the yaw: the pelvis only
         # yaws, so d(yaw)/dt is its angular velocity in both world and pelvis frames

@@ -38,7 +38,7 @@ from walker.control.targets import (
     support_weights,
 )
 from walker.errors import ConfigError
-from walker.model import COM_SENSOR, COM_VEL_SENSOR, JOINT_NAMES, SIDES, RobotModel
+from walker.model import COM_SENSOR, COM_VEL_SENSOR, SIDES, RobotModel
 from walker.planning.config import WalkConfig
 from walker.planning.footsteps import Side, StepLimits, WalkParameters, stance_footsteps
 from walker.planning.geometry import support_polygon
@@ -59,7 +59,8 @@ class LoopSettings:
         ik_iterations: mink iterations per control period (warm-started).
         correction_iterations: Multi-body correction iterations per regeneration.
         correction_stride: Evaluate the multi-body ZMP every this many samples.
-        fall_height_m: Pelvis height below which the robot has fallen.
+        fall_height_m: Pelvis height below which the robot has fallen; ``None`` for the
+            robot's own (its description's ``walk.fall_height_m``).
         fall_tilt_rad: Pelvis tilt beyond which the robot has fallen.
         torque_feedforward: Add inverse-dynamics torques / kp to the servo targets.
         swing_correction_s: Time constant of the swing-sole height correction (closed
@@ -72,7 +73,7 @@ class LoopSettings:
     ik_iterations: int = 1
     correction_iterations: int = 2
     correction_stride: int = 2
-    fall_height_m: float = 0.45
+    fall_height_m: float | None = None
     fall_tilt_rad: float = math.radians(40.0)
     torque_feedforward: bool = True
     swing_correction_s: float = 0.03
@@ -86,6 +87,28 @@ class _Sensed:
     measurement: ZmpMeasurement
     p_world_com: np.ndarray
     v_world_com: np.ndarray
+
+
+def robot_step_limits(robot: RobotModel, stance_width_m: float | None = None) -> StepLimits:
+    """The step reach of a robot: its description's ``walk.reach`` and its soles.
+
+    Args:
+        robot: The robot.
+        stance_width_m: The distance between the feet when standing; default the
+            ``home`` keyframe's.
+    """
+    if stance_width_m is None:
+        data = mujoco.MjData(robot.model)
+        robot.reset_home(data)
+        y = [float(data.site_xpos[robot.sole_site[s]][1]) for s in SIDES]
+        stance_width_m = abs(y[0] - y[1])
+    length_m, width_m = robot.sole_size_m
+    return StepLimits(
+        **robot.description.reach,
+        stance_width_m=stance_width_m,
+        sole_length_m=length_m,
+        sole_width_m=width_m,
+    )
 
 
 class WalkingSimulation:
@@ -123,7 +146,12 @@ class WalkingSimulation:
             )
         self.substeps = int(round(ratio))
         self.gains = gains
-        self.limits = StepLimits()
+        self.limits = robot_step_limits(robot)
+        self.fall_height_m = (
+            self.loop.fall_height_m
+            if self.loop.fall_height_m is not None
+            else robot.description.fall_height_m
+        )
         self.sensors = ZmpSensors(robot)
         self.multibody = MultibodyZmp(
             robot, iterations=self.loop.correction_iterations, stride=self.loop.correction_stride
@@ -142,18 +170,22 @@ class WalkingSimulation:
         )
         self.feedforward = TorqueFeedforward(robot) if self.loop.torque_feedforward else None
         self.weight_n = robot.total_mass_kg * float(-self.model.opt.gravity[2])
-        self.joint_residual = np.zeros(len(JOINT_NAMES))
-        # Indices of the ankle joints in JOINT_NAMES, where the stabilizer's offsets go.
-        self.ankle_pitch_index = {s: JOINT_NAMES.index(f"{s}_ankle_pitch") for s in SIDES}
-        self.ankle_roll_index = {s: JOINT_NAMES.index(f"{s}_ankle_roll") for s in SIDES}
+        self.joint_residual = np.zeros(len(robot.joint_names))
+        # Indices of the ankle joints in the leg joints, where the stabilizer's offsets go.
+        self.ankle_pitch_index = {s: robot.ankle_index[s][0] for s in SIDES}
+        self.ankle_roll_index = {s: robot.ankle_index[s][1] for s in SIDES}
         # Position actuators damp the joint velocity, not its error: leading the target
         # by (kv / kp) * dq_ref turns kp (q_ref - q) - kv dq into a true PD on the error.
         act = robot.actuator
         # A first-order command filter (actuator timeconst) lags a ramp by its time
-        # constant: lead by that too.
+        # constant: lead by that too (dynprm[0] is a time constant only for filters).
+        filtered = np.isin(
+            self.model.actuator_dyntype[act],
+            [mujoco.mjtDyn.mjDYN_FILTER, mujoco.mjtDyn.mjDYN_FILTEREXACT],
+        )
         self.velocity_lead_s = 0.75 * (
             -self.model.actuator_biasprm[act, 2] / self.model.actuator_gainprm[act, 0]
-            + self.model.actuator_dynprm[act, 0]
+            + np.where(filtered, self.model.actuator_dynprm[act, 0], 0.0)
         )
         self.reset()
 
@@ -174,10 +206,7 @@ class WalkingSimulation:
         left, right = stance_footsteps(
             x_m=0.0, y_m=0.0, width_m=float(np.ptp(self._sole_positions()[:, 1]))
         )
-        length_m, width_m = self.robot.sole_size_m
-        self.limits = StepLimits(
-            stance_width_m=abs(left.y_m - right.y_m), sole_length_m=length_m, sole_width_m=width_m
-        )
+        self.limits = robot_step_limits(self.robot, stance_width_m=abs(left.y_m - right.y_m))
         self.step_adjustment.limits = self.limits
         com_xy = self.data.subtree_com[self.robot.pelvis_body][:2].copy()
         self.planner = OnlinePlanner(
@@ -368,7 +397,7 @@ class WalkingSimulation:
         """Stage 4: mink IK on the targets a few samples ahead, plus the ankle offsets.
 
         Returns:
-            The IK error (m) and the joint references (rad, ``JOINT_NAMES`` order).
+            The IK error (m) and the joint references (rad, ``robot.joint_names`` order).
         """
         lead = self.loop.reference_lead_samples
         ahead = body_targets(
@@ -480,8 +509,8 @@ class WalkingSimulation:
         z = float(d.xpos[body, 2])
         up_z = float(d.xmat[body, 8])  # R[2, 2]: the pelvis z axis' world z
         tilt = math.acos(max(-1.0, min(1.0, up_z)))
-        if z < self.loop.fall_height_m:
-            return EndReason.FALL, f"pelvis height {z:.3f} m < {self.loop.fall_height_m} m"
+        if z < self.fall_height_m:
+            return EndReason.FALL, f"pelvis height {z:.3f} m < {self.fall_height_m} m"
         if tilt > self.loop.fall_tilt_rad:
             limit = math.degrees(self.loop.fall_tilt_rad)
             return EndReason.FALL, f"pelvis tilt {math.degrees(tilt):.1f} deg > {limit:.0f} deg"

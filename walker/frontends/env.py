@@ -47,7 +47,10 @@ from walker.control.simulation import WalkingSimulation
 from walker.control.stabilizer import StabilizerGains
 from walker.errors import ActionError, ConfigError, LogError
 from walker.logs.episode_log import EpisodeLog
-from walker.model import COM_SENSOR, GYRO_SENSOR, JOINT_NAMES, SIDES, RobotModel
+from walker.model import COM_SENSOR, GYRO_SENSOR, SIDES, RobotModel
+
+LEG_JOINTS = 12
+"""Every biped walker drives has six joints a leg."""
 from walker.planning.config import WalkConfig
 from walker.planning.footsteps import Side, StepLimits, WalkParameters, other_side
 from walker.planning.online import HORIZON_STEPS
@@ -58,8 +61,8 @@ OBSERVATION_LAYOUT: tuple[tuple[str, int], ...] = (
     ("gravity_in_base", 3),
     ("linvel_base_in_base", 3),
     ("angvel_base_in_base", 3),
-    ("joint_positions", len(JOINT_NAMES)),
-    ("joint_velocities", len(JOINT_NAMES)),
+    ("joint_positions", LEG_JOINTS),
+    ("joint_velocities", LEG_JOINTS),
     ("com_in_support", 3),
     ("zmp_in_support", 2),
     ("contact", 2),
@@ -210,7 +213,7 @@ class HRP2LWalkEnv(MujocoEnv, utils.EzPickle):
       in place. ``sy`` is the lateral distance between consecutive feet, so a constant
       sy widens the stance; side-stepping needs sy alternating step by step.
     * ``action_mode="joint_residual"``, shape (12,): ``action * residual_scale_rad`` is
-      added to the IK joint references (in :data:`walker.model.JOINT_NAMES` order,
+      added to the IK joint references (in ``RobotModel.joint_names`` order,
       rad) for the whole decision period. The walking command is then the target
       velocity converted to steps by :func:`command_from_velocity`: sx = vx T,
       stheta = yaw_rate T (T = 0.8 s step cycle), sy = stance width, widened by
@@ -228,7 +231,7 @@ class HRP2LWalkEnv(MujocoEnv, utils.EzPickle):
     | 0-2   | gravity_in_base       | -     | unit gravity vector in the base frame     |
     | 3-5   | linvel_base_in_base   | m/s   | pelvis linear velocity, base frame        |
     | 6-8   | angvel_base_in_base   | rad/s | IMU gyro (base frame)                     |
-    | 9-20  | joint_positions       | rad   | the 12 leg joints, JOINT_NAMES order      |
+    | 9-20  | joint_positions       | rad   | the 12 leg joints, joint_names order      |
     | 21-32 | joint_velocities      | rad/s | the 12 leg joints                         |
     | 33-35 | com_in_support        | m     | measured CoM in the support frame         |
     | 36-37 | zmp_in_support        | m     | measured ZMP (contact sensors) in the     |
@@ -451,7 +454,7 @@ class HRP2LWalkEnv(MujocoEnv, utils.EzPickle):
         return model, self.sim.data
 
     def _set_action_space(self) -> spaces.Box:
-        n = 3 if self._action_mode == "command" else len(JOINT_NAMES)
+        n = 3 if self._action_mode == "command" else LEG_JOINTS
         self.action_space = spaces.Box(-1.0, 1.0, shape=(n,), dtype=np.float32)
         return self.action_space
 
@@ -512,7 +515,7 @@ class HRP2LWalkEnv(MujocoEnv, utils.EzPickle):
         sim.joint_residual[:] = 0.0
         if self._reset_noise_scale > 0:
             s = self._reset_noise_scale
-            self.data.qpos[robot.joint_qpos] += self.np_random.uniform(-s, s, len(JOINT_NAMES))
+            self.data.qpos[robot.joint_qpos] += self.np_random.uniform(-s, s, LEG_JOINTS)
             mujoco.mj_forward(self.model, self.data)
         if "target_velocity" in self._reset_options:
             self._target = self._check_target(self._reset_options["target_velocity"])

@@ -23,7 +23,7 @@ from walker.control.episode import Episode, Push, run_episode
 from walker.control.records import EndReason
 from walker.control.simulation import WalkingSimulation
 from walker.control.stabilizer import StabilizerGains
-from walker.model import PELVIS_BODY, RobotModel
+from walker.model import RobotModel
 from walker.planning.config import WalkConfig
 from walker.planning.footsteps import WalkParameters
 
@@ -67,7 +67,7 @@ def survives(robot: RobotModel, case: str, stabilizer: bool, impulse_ns: float) 
     t_push = WALK_PUSH_T_S if walking else STAND_PUSH_T_S
     force = [0.0, 0.0, 0.0]
     force[axis] = sign * impulse_ns / PUSH_S
-    push = Push(PELVIS_BODY, (force[0], force[1], force[2]), t_push, PUSH_S)
+    push = Push(robot.pelvis_name, (force[0], force[1], force[2]), t_push, PUSH_S)
     end = run_episode(Episode(sim, [push]), lambda t: command, t_push + RECOVERY_S)
     return end.reason is EndReason.COMPLETED
 

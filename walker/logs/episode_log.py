@@ -34,7 +34,7 @@ from walker.logs.scene import (
     robot_geoms,
 )
 from walker.logs.writer import McapLogWriter
-from walker.model import JOINT_NAMES, SIDES, RobotModel
+from walker.model import SIDES, RobotModel
 from walker.planning.footsteps import StepClip, WalkParameters
 from walker.planning.geometry import support_polygon
 from walker.planning.pattern import Pattern
@@ -171,6 +171,7 @@ class EpisodeLog:
         self.robot = robot
         self._data = data
         self.bodies = robot_bodies(robot)
+        self.joint_names = robot.joint_names
         self.body_names = [robot.model.body(b).name for b in self.bodies]
         self._tf = FrameTransformsBuffer("world", self.body_names)
         self.geoms = robot_geoms(robot)
@@ -229,7 +230,7 @@ class EpisodeLog:
     ) -> None:
         w, t = self.writer, record.t_s
         w.state(state_message(record))
-        w.joints(t, JOINT_NAMES, record.q_rad, record.q_ref_rad, record.tau_nm)
+        w.joints(t, self.joint_names, record.q_rad, record.q_ref_rad, record.tau_nm)
         regeneration = record.regeneration
         if regeneration is not None:
             self._pattern = regeneration.pattern

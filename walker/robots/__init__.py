@@ -1,0 +1,57 @@
+"""The robots walker can walk: one folder under ``models/`` each, with a ``robot.toml``.
+
+``robot_names()`` lists them; ``find_description(name)`` reads one. A name that is not
+there gets one line listing the installed robots.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from walker.errors import DescriptionError
+from walker.robots.description import RobotDescription, load_description
+
+DEFAULT_ROBOT = "hrp2l"
+"""The reference robot: the HRP-2L-like biped of the book's experiments."""
+
+
+def models_dir() -> Path:
+    """``models/`` of this checkout, or ``$WALKER_MODELS`` when set."""
+    env = os.environ.get("WALKER_MODELS")
+    if env:
+        return Path(env)
+    return Path(__file__).resolve().parents[2] / "models"
+
+
+def robot_names() -> tuple[str, ...]:
+    """The robots with a description under :func:`models_dir`, sorted."""
+    root = models_dir()
+    if not root.is_dir():
+        return ()
+    return tuple(sorted(p.parent.name for p in root.glob("*/robot.toml")))
+
+
+def find_description(name: str) -> RobotDescription:
+    """The description of the robot called ``name``.
+
+    Raises:
+        DescriptionError: No such robot (the message lists the installed ones), or its
+            description is invalid.
+    """
+    names = robot_names()
+    if name not in names:
+        raise DescriptionError(
+            f"--robot {name}", None, f"no such robot; installed: {', '.join(names) or 'none'}"
+        )
+    return load_description(models_dir() / name / "robot.toml")
+
+
+__all__ = [
+    "DEFAULT_ROBOT",
+    "RobotDescription",
+    "find_description",
+    "load_description",
+    "models_dir",
+    "robot_names",
+]
