@@ -10,6 +10,7 @@ Pure numpy: rotations are (N, 3, 3) arrays.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from typing import Any
 
@@ -122,6 +123,11 @@ class LegChain:
     lower_rad: np.ndarray
     upper_rad: np.ndarray
 
+    @functools.cached_property
+    def constants(self) -> np.ndarray:
+        """What :func:`chain_forward` multiplies by, (6, 3, 14) (made once)."""
+        return _joint_constants(self)
+
 
 def leg_chain(model: Any, pelvis_body: str, joints: tuple[str, ...], sole_site: str = "") -> LegChain:
     """Read a leg's chain from a compiled MuJoCo model.
@@ -198,13 +204,37 @@ def _axis_angle(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
     return np.eye(3) + s * K + (1.0 - c) * (K @ K)
 
 
+def _joint_constants(chain: LegChain) -> np.ndarray:
+    """Per joint, the constant columns that :func:`chain_forward` multiplies by, (6, 3, 14).
+
+    With :math:`A` the joint body's rest rotation, :math:`K` the cross-product matrix of
+    its axis :math:`a` and :math:`o` its anchor, the joint's rotation is
+    :math:`R_j = I + sK + (1 - c)K^2` (Rodrigues), so everything the parent frame is
+    multiplied by is a combination of constants: columns
+    ``[t + Ao, Aa, t, AKo, AK^2 o, A, AK, AK^2]``.
+    """
+    out = np.empty((6, 3, 14))
+    for k in range(6):
+        A, o, (x, y, z) = chain.rel_rot[k], chain.anchor[k], chain.axis[k]
+        K = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+        AK, AKK = A @ K, A @ K @ K
+        out[k, :, 0] = chain.rel_pos[k] + A @ o
+        out[k, :, 1] = A @ chain.axis[k]
+        out[k, :, 2] = chain.rel_pos[k]
+        out[k, :, 3] = AK @ o
+        out[k, :, 4] = AKK @ o
+        out[k, :, 5:8], out[k, :, 8:11], out[k, :, 11:14] = A, AK, AKK
+    return out
+
+
 def chain_forward(
     chain: LegChain, q: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Sole pose and joint axes of a leg, in the pelvis frame, for joint angles q.
 
     Body k's frame is :math:`T_k = T_{k-1}\\, T^{rel}_k\\, \\mathrm{Rot}(a_k, q_k)` about
-    its anchor :math:`o_k`: :math:`p \\mapsto o_k + R(a_k, q_k)(p - o_k)`.
+    its anchor :math:`o_k`: :math:`p \\mapsto o_k + R(a_k, q_k)(p - o_k)`. One batched
+    product by the joint's constant columns (:func:`_joint_constants`) a joint.
 
     Args:
         chain: The leg.
@@ -214,19 +244,20 @@ def chain_forward(
         ``(R_sole, p_sole, axes, anchors)``: shapes (N, 3, 3), (N, 3), (N, 6, 3),
         (N, 6, 3), all in the pelvis frame.
     """
+    constants = chain.constants
     n = q.shape[0]
-    R = np.broadcast_to(np.eye(3), (n, 3, 3))
+    s, c1 = np.sin(q), 1.0 - np.cos(q)
+    R: np.ndarray = np.tile(np.eye(3), (n, 1, 1))
     p = np.zeros((n, 3))
     axes, anchors = np.empty((n, 6, 3)), np.empty((n, 6, 3))
     for k in range(6):
-        p = p + R @ chain.rel_pos[k]
-        R = R @ chain.rel_rot[k]
-        o = chain.anchor[k]
-        anchors[:, k] = p + R @ o
-        axes[:, k] = R @ chain.axis[k]
-        Rj = _axis_angle(chain.axis[k], q[:, k])
-        p = p + np.einsum("nij,nj->ni", R, o - np.einsum("nij,j->ni", Rj, o))
-        R = R @ Rj
+        # One GEMM over the stacked rows, (3N, 3) @ (3, 14), not N small products.
+        RV = (R.reshape(-1, 3) @ constants[k]).reshape(n, 3, 14)
+        anchors[:, k] = p + RV[:, :, 0]
+        axes[:, k] = RV[:, :, 1]
+        sk, ck = s[:, k, None], c1[:, k, None]
+        p = p + RV[:, :, 2] - sk * RV[:, :, 3] - ck * RV[:, :, 4]
+        R = RV[:, :, 5:8] + sk[:, :, None] * RV[:, :, 8:11] + ck[:, :, None] * RV[:, :, 11:14]
     p_sole = p + R @ chain.sole_pos
     return R @ chain.sole_rot, p_sole, axes, anchors
 
@@ -250,8 +281,10 @@ def bent_knee_start(chain: LegChain, knee_rad: float = 0.6) -> np.ndarray:
 class NumericLegIk:
     """Batched damped Newton IK of any 6-DOF leg: the sole pose from the pelvis pose.
 
-    Every sample of a horizon is solved at once (numpy over the sample axis). Each
-    iteration solves :math:`(J^T J + \\lambda I)\\,\\Delta q = J^T e` with the geometric
+    Every sample of a horizon is solved at once (numpy over the sample axis), and a
+    sample leaves the batch once it has converged. Each iteration solves the Newton
+    step :math:`J\\,\\Delta q = e` (the damped :math:`(J^T J + \\lambda I)\\,\\Delta q
+    = J^T e` where J is singular, a stretched leg) with the geometric
     Jacobian :math:`J_k = [a_k \\times (p - o_k);\\ a_k]` and the error
     :math:`e = [p^* - p;\\ \\log(R^* R^T)^\\vee]`, all in the pelvis frame. The start
     is the previous call's solution when the horizon has the same length (the
@@ -271,7 +304,7 @@ class NumericLegIk:
     def __init__(
         self,
         chain: LegChain,
-        tolerance: float = 1e-10,
+        tolerance: float = 1e-9,
         max_iterations: int = 30,
         damping: float = 1e-9,
     ) -> None:
@@ -281,6 +314,7 @@ class NumericLegIk:
         self.damping = damping
         self._last: np.ndarray | None = None
         self.iterations_used = 0
+        self.samples_solved = 0
 
     def advance(self, samples: int) -> None:
         """The next horizon starts ``samples`` later: drop them from the warm start."""
@@ -324,11 +358,15 @@ class NumericLegIk:
         else:
             q = np.broadcast_to(bent_knee_start(self.chain), (n, 6)).copy()
         eye = self.damping * np.eye(6)
-        error = np.empty((n, 6))
+        active = np.arange(n)  # samples not yet converged
+        self.samples_solved = 0
         for iteration in range(self.max_iterations + 1):
-            R, p, axes, anchors = chain_forward(self.chain, q)
-            error[:, :3] = p_target - p
-            E = R_target @ R.transpose(0, 2, 1)
+            qa = q[active]
+            R, p, axes, anchors = chain_forward(self.chain, qa)
+            self.samples_solved += len(active)
+            error = np.empty((len(active), 6))
+            error[:, :3] = p_target[active] - p
+            E = R_target[active] @ R.transpose(0, 2, 1)
             # log(E)^vee: the rotation vector of the orientation error.
             vee = 0.5 * np.stack(
                 [E[:, 2, 1] - E[:, 1, 2], E[:, 0, 2] - E[:, 2, 0], E[:, 1, 0] - E[:, 0, 1]], 1
@@ -338,16 +376,25 @@ class NumericLegIk:
             sin = np.sin(angle)
             scale = np.where(sin > 1e-9, angle / np.maximum(sin, 1e-12), 1.0)
             error[:, 3:] = vee * scale[:, None]
-            if np.max(np.abs(error)) < self.tolerance or iteration == self.max_iterations:
+            # Converged samples keep their angles; the others take a Newton step.
+            todo = np.max(np.abs(error), axis=1) >= self.tolerance
+            if not todo.any() or iteration == self.max_iterations:
                 break
-            J = np.empty((n, 6, 6))
-            J[:, :3, :] = np.cross(axes, p[:, None, :] - anchors).transpose(0, 2, 1)
-            J[:, 3:, :] = axes.transpose(0, 2, 1)
-            Jt = J.transpose(0, 2, 1)
-            dq = np.linalg.solve(Jt @ J + eye, np.einsum("nij,nj->ni", Jt, error)[..., None])
-            dq = dq[..., 0]
+            if not todo.all():
+                active, qa, error = active[todo], qa[todo], error[todo]
+                p, axes, anchors = p[todo], axes[todo], anchors[todo]
+            Jt = np.empty((len(active), 6, 6))  # J transposed: row k is joint k's column
+            Jt[:, :, :3] = np.cross(axes, p[:, None, :] - anchors)
+            Jt[:, :, 3:] = axes
+            J = Jt.transpose(0, 2, 1)
+            try:  # the leg's Jacobian is square: a Newton step
+                dq = np.linalg.solve(J, error[..., None])[..., 0]
+            except np.linalg.LinAlgError:  # a stretched leg: Levenberg-Marquardt
+                dq = np.linalg.solve(Jt @ J + eye, np.einsum("nij,nj->ni", Jt, error)[..., None])
+                dq = dq[..., 0]
             # A Newton step beyond 0.3 rad leaves the region where it is a good model.
-            q += dq * np.minimum(1.0, 0.3 / np.maximum(np.max(np.abs(dq), axis=1), 1e-12))[:, None]
+            step = np.minimum(1.0, 0.3 / np.maximum(np.max(np.abs(dq), axis=1), 1e-12))
+            q[active] = qa + dq * step[:, None]
         self.iterations_used = iteration
         self._last = q.copy()
         return q

@@ -50,6 +50,44 @@ def pelvis_yaw(left_yaw: np.ndarray, right_yaw: np.ndarray) -> np.ndarray:
     return left_yaw + 0.5 * diff
 
 
+def solved_samples(n: int) -> np.ndarray:
+    """The samples of n that the numeric IK solves: the even ones and the last."""
+    idx = np.arange(0, n, 2)
+    return idx if idx[-1] == n - 1 else np.append(idx, n - 1)
+
+
+def midpoints_filled(values: np.ndarray, n: int) -> np.ndarray:
+    """All n samples from those at :func:`solved_samples`, the rest by interpolation.
+
+    An odd sample between even samples :math:`2j` and :math:`2j + 2` is the Catmull-Rom
+    midpoint :math:`(-q_{2j-2} + 9 q_{2j} + 9 q_{2j+2} - q_{2j+4}) / 16`, exact for
+    cubics, so central differences of the result keep their second order; at the two
+    ends, where a neighbour is missing, it is the quadratic's through the three nearest
+    (:math:`(3 q_0 + 6 q_2 - q_4) / 8`), exact for quadratics.
+
+    Args:
+        values: Values at :func:`solved_samples` of n, shape (len, k).
+        n: Number of samples wanted.
+
+    Returns:
+        Shape (n, k).
+    """
+    m = (n + 1) // 2  # even samples
+    out = np.empty((n, values.shape[1]))
+    even = values[:m]
+    out[0::2] = even
+    if n % 2 == 0:
+        out[n - 1] = values[m]
+    mid = 0.5 * (even[:-1] + even[1:])
+    if m >= 3:
+        mid[0] = (3.0 * even[0] + 6.0 * even[1] - even[2]) / 8.0
+        mid[-1] = (3.0 * even[-1] + 6.0 * even[-2] - even[-3]) / 8.0
+    if m >= 4:
+        mid[1:-1] = (-even[:-3] + 9.0 * even[1:-2] + 9.0 * even[2:-1] - even[3:]) / 16.0
+    out[1 : 2 * m - 2 : 2] = mid
+    return out
+
+
 class MultibodyZmp:
     """Evaluates and corrects the multi-body ZMP of patterns for one robot model.
 
@@ -129,16 +167,18 @@ class MultibodyZmp:
             if self._horizon_start_s is not None:
                 shift = int(round((t0 - self._horizon_start_s) / dt))
                 for ik in self.numeric_ik.values():
-                    ik.advance(shift)
+                    ik.advance(shift // 2)  # it solves every second sample
             self._horizon_start_s = t0
         for k, side in enumerate(SIDES):
             sole = np.concatenate([feet[side][:1], feet[side]])
             R_sole = rot_z(sole[:, 3])
             if self.numeric_ik is not None:
+                # Solved on every second sample, the others interpolated (fourth order).
                 ik = self.numeric_ik[side]
-
                 start = self._home_joints[side] if ik.warm_start is None else None
-                angles = ik.solve(pos, R_pelvis, sole[:, :3], R_sole, q_start=start)
+                at = solved_samples(n + 1)
+                solved = ik.solve(pos[at], R_pelvis[at], sole[at, :3], R_sole[at], start)
+                angles = midpoints_filled(solved, n + 1)
             else:
                 leg = robot.leg[side]
                 hip = pos + R_pelvis @ leg.hip_in_pelvis_m
