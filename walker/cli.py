@@ -48,7 +48,11 @@ from walker.errors import (
 )
 
 _EXIT_BY_END = {"sigint": EXIT_SIGINT, "sigterm": EXIT_SIGTERM}
-_MODEL_HELP = "MJCF scene to load (default: models/hrp2l/scene.xml, or $WALKER_MODEL_DIR)"
+_MODEL_HELP = "MJCF scene to load instead of the robot's own model (it must use its names)"
+_ROBOT_HELP = (
+    "robot to walk: a folder of models/ (hrp2l, talos, g1; default: the scenario's robot, "
+    "else hrp2l); a scenario written for another robot is mapped onto its reach and mass"
+)
 
 
 def _print_json(obj: Any) -> None:
@@ -108,11 +112,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
         _default_gl_for_video()
     _import_mujoco()
     from walker.frontends.run import run_scenario
-    from walker.model import RobotModel
-    from walker.scenario import load_scenario
+    from walker.retarget import load_scenario_on
 
-    robot = RobotModel(args.model)
-    scenario = load_scenario(args.scenario, robot.body_names)
+    robot, scenario = load_scenario_on(args.scenario, args.robot, args.model)
     result = run_scenario(
         scenario,
         robot=robot,
@@ -172,12 +174,10 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     _import_mujoco()
     from walker.frontends.outputs import check_output_path
     from walker.frontends.plan import plan_generators
-    from walker.model import RobotModel
     from walker.planning.config import GENERATORS
-    from walker.scenario import load_scenario
+    from walker.retarget import load_scenario_on
 
-    robot = RobotModel(args.model)
-    scenario = load_scenario(args.scenario, robot.body_names)
+    robot, scenario = load_scenario_on(args.scenario, args.robot, args.model)
     if args.plot is not None:
         check_output_path(Path(args.plot), "plot")
     if args.generator == "both":
@@ -387,6 +387,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     run.add_argument("--no-stabilizer", action="store_true", help="run open loop")
     run.add_argument("--model", metavar="XML", help=_MODEL_HELP)
+    run.add_argument("--robot", metavar="NAME", help=_ROBOT_HELP)
     run.add_argument("--json", action="store_true", help="print one JSON object")
     run.add_argument(
         "--video", metavar="MP4", help="also render an MP4 (needs imageio, imageio-ffmpeg)"
@@ -401,6 +402,7 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("scenario", metavar="SCENARIO", help="scenario .toml file")
     plan.add_argument("--plot", metavar="PNG", help="draw the pattern into a PNG")
     plan.add_argument("--model", metavar="XML", help=_MODEL_HELP)
+    plan.add_argument("--robot", metavar="NAME", help=_ROBOT_HELP)
     plan.add_argument("--json", action="store_true", help="print one JSON object")
     plan.add_argument(
         "--generator", choices=("cart_table", "lip", "both"), default=None,
@@ -432,6 +434,10 @@ def build_parser() -> argparse.ArgumentParser:
     )  # fmt: skip
     bench.add_argument("--json", action="store_true", help="print one JSON object")
     bench.add_argument("--quick", action="store_true", help="fewer repeats, a 10 s stroll")
+    bench.add_argument(
+        "--robot", metavar="NAME",
+        help="time this robot's regeneration and closed loop beside the HRP-2L's",
+    )  # fmt: skip
     bench.set_defaults(func=_cmd_bench)
 
     sweep = sub.add_parser(
@@ -452,6 +458,7 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--export-case", type=int, metavar="K",
                        help="write case K as DIR/case-K.toml and run nothing")  # fmt: skip
     sweep.add_argument("--model", metavar="XML", help=_MODEL_HELP)
+    sweep.add_argument("--robot", metavar="NAME", help=_ROBOT_HELP)
     sweep.add_argument("--json", action="store_true", help="print the summary as JSON")
     sweep.set_defaults(func=_cmd_sweep)
     return parser

@@ -91,6 +91,38 @@ class LegGeometry:
     ankle_in_sole_m: np.ndarray
 
 
+@dataclass(frozen=True)
+class LegSpan:
+    """The straight leg's reach, for any leg (in the pelvis frame, zero angles).
+
+    Attributes:
+        hip_in_pelvis_m: The first hip joint's anchor, (3,).
+        length_m: From there to the last ankle joint's anchor, the leg straight.
+        ankle_in_sole_m: That ankle anchor in the sole frame, (3,).
+    """
+
+    hip_in_pelvis_m: np.ndarray
+    length_m: float
+    ankle_in_sole_m: np.ndarray
+
+
+def leg_span(chain: LegChain, geometry: LegGeometry | None) -> LegSpan:
+    """The leg's :class:`LegSpan`; HRP-2's kind from its closed-form dimensions."""
+    if geometry is not None:
+        return LegSpan(
+            geometry.hip_in_pelvis_m, geometry.thigh_m + geometry.shank_m, geometry.ankle_in_sole_m
+        )
+    from walker.control.leg_ik import chain_forward
+
+    _, _, _, anchors = chain_forward(chain, np.zeros((1, 6)))
+    hip, ankle = anchors[0, 0], anchors[0, 5]
+    return LegSpan(
+        hip.copy(),
+        float(np.linalg.norm(ankle - hip)),
+        chain.sole_rot.T @ (chain.anchor[5] - chain.sole_pos),
+    )
+
+
 def closed_form_geometry(chain: LegChain) -> LegGeometry | None:
     """The leg's dimensions when HRP-2's closed-form IK applies to it, else ``None``.
 
@@ -146,7 +178,9 @@ class RobotModel:
         robot: str | RobotDescription | None = None,
     ) -> None:
         description = (
-            robot if isinstance(robot, RobotDescription) else find_description(robot or DEFAULT_ROBOT)
+            robot
+            if isinstance(robot, RobotDescription)
+            else find_description(robot or DEFAULT_ROBOT)
         )
         if path is not None:
             scene = Path(path)
@@ -212,6 +246,7 @@ class RobotModel:
             for s in SIDES
         }
         geometry = {s: closed_form_geometry(self.chain[s]) for s in SIDES}
+        self.leg_span = {s: leg_span(self.chain[s], geometry[s]) for s in SIDES}
         # The closed-form horizon IK where both legs have HRP-2's structure.
         self.leg: dict[str, LegGeometry] | None = (
             {s: g for s, g in geometry.items() if g is not None}
@@ -244,7 +279,9 @@ class RobotModel:
         if source.mjcf is not None:
             texts.append(source.mjcf.read_bytes())
             try:
-                includes = [e.get("file", "") for e in ET.parse(source.mjcf).getroot().iter("include")]
+                includes = [
+                    e.get("file", "") for e in ET.parse(source.mjcf).getroot().iter("include")
+                ]
             except (ET.ParseError, OSError):
                 includes = []
             for name in includes:

@@ -31,10 +31,14 @@ from typing import Any, Literal
 
 from walker.control.episode import Push
 from walker.control.stabilizer import StabilizerGains
-from walker.errors import FieldError, ScenarioError, WalkParameterError
-from walker.planning.config import COM_HEIGHT_BAND_M, WalkConfig
-from walker.planning.footsteps import StepLimits, WalkParameters
+from walker.errors import FieldError, ScenarioError, WalkerError, WalkParameterError
+from walker.planning.config import WalkConfig
+from walker.planning.footsteps import StepLimits, WalkParameters, check_finite, check_reach
 from walker.planning.validation import check_range, require
+from walker.robots import DEFAULT_ROBOT, find_description, robot_names
+from walker.robots.description import RobotDescription
+
+_REACH_KEYS = ("sx_min_m", "sx_max_m", "sy_min_m", "sy_max_m", "stheta_max_rad")
 
 METRICS: tuple[str, ...] = (
     "zmp_error_rms_mm",
@@ -68,7 +72,26 @@ class CommandEvent:
     def __post_init__(self) -> None:
         check_range("t_s", self.t_s, 0.0, unit="s")
         try:
-            StepLimits().check(self.params)
+            check_finite(self.params)
+        except WalkParameterError as err:
+            raise FieldError("params", str(err)) from err
+
+    def check_reach(self, description: RobotDescription) -> None:
+        """Raise :class:`FieldError` if the command is beyond a robot's reach.
+
+        The reach is the description's ``walk.reach`` (walker's defaults, the HRP-2L's,
+        where it is silent).
+        """
+        d = StepLimits()
+        reach = {**{k: getattr(d, k) for k in _REACH_KEYS}, **description.reach}
+        try:
+            check_reach(
+                self.params,
+                (reach["sx_min_m"], reach["sx_max_m"]),
+                (reach["sy_min_m"], reach["sy_max_m"]),
+                reach["stheta_max_rad"],
+                description.name,
+            )
         except WalkParameterError as err:
             message = str(err)
             field = message.split(" ", 1)[0]
@@ -151,6 +174,9 @@ class Scenario:
         expect: Pass/fail limits.
         text: The raw TOML the scenario was parsed from (logged with the run).
         path: Where it came from, for messages.
+        robot: The robot the scenario is written for (its commands, CoM height and
+            pushes are in that robot's terms; :mod:`walker.retarget` maps them onto
+            another robot).
     """
 
     name: str
@@ -164,6 +190,7 @@ class Scenario:
     expect: tuple[Expectation, ...] = ()
     text: str = ""
     path: str = "<string>"
+    robot: str = DEFAULT_ROBOT
 
     def __post_init__(self) -> None:
         require(bool(self.name.strip()), "name", "must be a non-empty string")
@@ -208,6 +235,7 @@ _REQUIRED = object()
 
 _TOP_KEYS = (
     "name",
+    "robot",
     "description",
     "duration_s",
     "seed",
@@ -337,7 +365,9 @@ def _parse_table(path: str, prefix: str, data: object, cls: type, keys: tuple[st
     return _build(path, prefix, cls, **kwargs)
 
 
-def _parse_command(path: str, index: int, data: object) -> CommandEvent:
+def _parse_command(
+    path: str, index: int, data: object, description: RobotDescription
+) -> CommandEvent:
     prefix = f"command[{index}]"
     table = _Table(path, prefix, data, _COMMAND_KEYS)
     d = WalkParameters()
@@ -347,7 +377,12 @@ def _parse_command(path: str, index: int, data: object) -> CommandEvent:
         stheta_rad=math.radians(table.number("stheta_deg", 0.0)),
         stop=table.boolean("stop", False),
     )
-    return _build(path, prefix, CommandEvent, t_s=table.number("t_s"), params=params)
+    event = _build(path, prefix, CommandEvent, t_s=table.number("t_s"), params=params)
+    try:
+        event.check_reach(description)
+    except FieldError as err:
+        raise ScenarioError(path, f"{prefix}.{err.key}", err.message) from None
+    return event
 
 
 def _parse_push(path: str, index: int, data: object, body_names: Collection[str] | None) -> Push:
@@ -415,14 +450,23 @@ def parse_scenario(
     except tomllib.TOMLDecodeError as err:
         raise ScenarioError(path, None, f"invalid TOML: {err}") from None
     top = _Table(path, "", data, _TOP_KEYS)
+    robot_name = top.string("robot", DEFAULT_ROBOT)
+    if robot_name not in robot_names():
+        raise top.error("robot", f"no robot {robot_name!r}; installed: {', '.join(robot_names())}")
+    try:
+        description = find_description(robot_name)
+    except WalkerError as err:
+        raise top.error("robot", str(err)) from None
     walk = _parse_table(path, "walk", data.get("walk", {}), WalkConfig, _WALK_KEYS)
     if walk.com_height_m is not None:
         try:
-            check_range("com_height_m", walk.com_height_m, *COM_HEIGHT_BAND_M, unit="m")
+            check_range("com_height_m", walk.com_height_m, *description.com_height_band_m, unit="m")
         except FieldError as err:
-            raise ScenarioError(path, f"walk.{err.key}", err.message) from None
+            message = f"{err.message} (the CoM height band of {robot_name})"
+            raise ScenarioError(path, f"walk.{err.key}", message) from None
     commands = tuple(
-        _parse_command(path, i, entry) for i, entry in enumerate(top.array_of_tables("command"))
+        _parse_command(path, i, entry, description)
+        for i, entry in enumerate(top.array_of_tables("command"))
     )
     pushes = tuple(
         _parse_push(path, i, entry, body_names)
@@ -445,6 +489,7 @@ def parse_scenario(
         expect=_parse_expect(path, data.get("expect", {})),
         text=text,
         path=path,
+        robot=robot_name,
     )
 
 

@@ -177,17 +177,17 @@ BAD_SCENARIOS: dict[str, tuple[str | None, str | None, tuple[str, ...]]] = {
     "sx_beyond_reach": (
         STAND_1S + "[[command]]\nt_s = 0.0\nsx_m = 0.5\n",
         "command[0].sx_m",
-        ("beyond reach", "allowed [-0.2, 0.3] m"),
+        ("beyond the reach", "allowed [-0.2, 0.3] m"),
     ),
     "sy_beyond_reach": (
         STAND_1S + "[[command]]\nt_s = 0.0\nsy_m = 0.4\n",
         "command[0].sy_m",
-        ("beyond reach", "allowed [0.14, 0.3] m"),
+        ("beyond the reach", "allowed [0.14, 0.3] m"),
     ),
     "stheta_beyond_reach": (
         STAND_1S + "[[command]]\nt_s = 0.0\nstheta_deg = 45\n",
         "command[0].stheta_deg",
-        ("beyond reach", "allowed +-30 deg"),
+        ("beyond the reach", "allowed +-30 deg"),
     ),
     "com_height_out_of_reach": (
         STAND_1S + "[walk]\ncom_height_m = 0.9\n",

@@ -124,12 +124,14 @@ class LegChain:
     upper_rad: np.ndarray
 
     @functools.cached_property
-    def constants(self) -> np.ndarray:
-        """What :func:`chain_forward` multiplies by, (6, 3, 14) (made once)."""
-        return _joint_constants(self)
+    def constants_t(self) -> np.ndarray:
+        """What :func:`chain_forward` multiplies by, transposed, (6, 14, 3) (made once)."""
+        return np.ascontiguousarray(_joint_constants(self).transpose(0, 2, 1))
 
 
-def leg_chain(model: Any, pelvis_body: str, joints: tuple[str, ...], sole_site: str = "") -> LegChain:
+def leg_chain(
+    model: Any, pelvis_body: str, joints: tuple[str, ...], sole_site: str = ""
+) -> LegChain:
     """Read a leg's chain from a compiled MuJoCo model.
 
     Args:
@@ -244,22 +246,28 @@ def chain_forward(
         ``(R_sole, p_sole, axes, anchors)``: shapes (N, 3, 3), (N, 3), (N, 6, 3),
         (N, 6, 3), all in the pelvis frame.
     """
-    constants = chain.constants
+    constants = chain.constants_t
     n = q.shape[0]
     s, c1 = np.sin(q), 1.0 - np.cos(q)
-    R: np.ndarray = np.tile(np.eye(3), (n, 1, 1))
+    # The rotations as columns: X[j] holds column j of every R_n, laid out (n, i), so
+    # that one GEMM per joint multiplies all of them and the rest is contiguous.
+    X = np.zeros((3, n, 3))
+    for j in range(3):
+        X[j, :, j] = 1.0
+    X = X.reshape(3, 3 * n)
     p = np.zeros((n, 3))
     axes, anchors = np.empty((n, 6, 3)), np.empty((n, 6, 3))
     for k in range(6):
-        # One GEMM over the stacked rows, (3N, 3) @ (3, 14), not N small products.
-        RV = (R.reshape(-1, 3) @ constants[k]).reshape(n, 3, 14)
-        anchors[:, k] = p + RV[:, :, 0]
-        axes[:, k] = RV[:, :, 1]
+        Z = constants[k] @ X  # (14, 3N): row j is (R_n C)[:, j] for every n
+        anchors[:, k] = p + Z[0].reshape(n, 3)
+        axes[:, k] = Z[1].reshape(n, 3)
         sk, ck = s[:, k, None], c1[:, k, None]
-        p = p + RV[:, :, 2] - sk * RV[:, :, 3] - ck * RV[:, :, 4]
-        R = RV[:, :, 5:8] + sk[:, :, None] * RV[:, :, 8:11] + ck[:, :, None] * RV[:, :, 11:14]
-    p_sole = p + R @ chain.sole_pos
-    return R @ chain.sole_rot, p_sole, axes, anchors
+        p = p + Z[2].reshape(n, 3) - sk * Z[3].reshape(n, 3) - ck * Z[4].reshape(n, 3)
+        s3, c3 = np.repeat(s[:, k], 3), np.repeat(c1[:, k], 3)
+        X = Z[5:8] + s3 * Z[8:11] + c3 * Z[11:14]
+    p_sole = p + (chain.sole_pos @ X).reshape(n, 3)
+    R_sole = (chain.sole_rot.T @ X).reshape(3, n, 3).transpose(1, 2, 0)
+    return R_sole, p_sole, axes, anchors
 
 
 def bent_knee_start(chain: LegChain, knee_rad: float = 0.6) -> np.ndarray:
@@ -276,6 +284,10 @@ def bent_knee_start(chain: LegChain, knee_rad: float = 0.6) -> np.ndarray:
     q[hip_pitch] = -0.5 * q[3] * np.sign(chain.axis[hip_pitch, 1]) * np.sign(chain.axis[3, 1])
     q[4] = -0.5 * q[3] * np.sign(chain.axis[4, 1]) * np.sign(chain.axis[3, 1])
     return q
+
+
+COARSE_STRIDE = 16
+"""A new horizon's first guess: the IK of every this many samples, interpolated."""
 
 
 class NumericLegIk:
@@ -343,6 +355,7 @@ class NumericLegIk:
             R_world_sole: Sole orientations, shape (N, 3, 3).
             q_start: Initial guess, shape (N, 6) or (6,).
         """
+        self.samples_solved = 0
         n = p_world_pelvis.shape[0]
         Rt = R_world_pelvis.transpose(0, 2, 1)
         p_target = np.einsum("nij,nj->ni", Rt, p_world_sole - p_world_pelvis)
@@ -357,9 +370,26 @@ class NumericLegIk:
             q[m:] = self._last[-1]
         else:
             q = np.broadcast_to(bent_knee_start(self.chain), (n, 6)).copy()
+        same_horizon = q_start is None and self._last is not None and len(self._last) == n
+        if not same_horizon and n >= 4 * COARSE_STRIDE:
+            # A new horizon: solve every COARSE_STRIDE-th sample first, then start every
+            # sample from the angles interpolated between them (a first guess within
+            # ~1e-3 rad, two Newton iterations from the tolerance).
+            coarse = np.unique(np.append(np.arange(0, n, COARSE_STRIDE), n - 1))
+            q_coarse, _ = self._newton(p_target[coarse], R_target[coarse], q[coarse])
+            q = np.stack([np.interp(np.arange(n), coarse, q_coarse[:, j]) for j in range(6)], 1)
+        q, self.iterations_used = self._newton(p_target, R_target, q)
+        self._last = q.copy()
+        return q
+
+    def _newton(
+        self, p_target: np.ndarray, R_target: np.ndarray, q: np.ndarray
+    ) -> tuple[np.ndarray, int]:
+        """Newton iterations from ``q`` (N, 6) on targets in the pelvis frame."""
+        q = q.copy()
+        n = q.shape[0]
         eye = self.damping * np.eye(6)
         active = np.arange(n)  # samples not yet converged
-        self.samples_solved = 0
         for iteration in range(self.max_iterations + 1):
             qa = q[active]
             R, p, axes, anchors = chain_forward(self.chain, qa)
@@ -395,6 +425,4 @@ class NumericLegIk:
             # A Newton step beyond 0.3 rad leaves the region where it is a good model.
             step = np.minimum(1.0, 0.3 / np.maximum(np.max(np.abs(dq), axis=1), 1e-12))
             q[active] = qa + dq * step[:, None]
-        self.iterations_used = iteration
-        self._last = q.copy()
-        return q
+        return q, iteration

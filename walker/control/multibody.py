@@ -26,6 +26,7 @@ import numpy as np
 
 from walker.control.leg_ik import NumericLegIk, leg_ik, rot_z
 from walker.model import SIDES, RobotModel
+from walker.robots.builder import build_legs_model
 from walker.planning.pattern import Pattern, StartConstrainedSolver, apply_correction
 
 
@@ -102,11 +103,29 @@ class MultibodyZmp:
         self.robot = robot
         self.iterations = iterations
         self.stride = stride
-        self.model = copy.deepcopy(robot.model)  # a copy, not a second compile
-        self.model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
-        self.data = mujoco.MjData(self.model)
-        robot.reset_home(self.data)
-        pelvis = robot.pelvis_body
+        if robot.upper_joint_names:
+            # The upper body is held at home: its joints welded, the inverse dynamics
+            # runs over the free joint and the legs alone (the same masses).
+            self.model = build_legs_model(robot.description)
+        else:
+            self.model = copy.deepcopy(robot.model)  # a copy, not a second compile
+        m = self.model
+        m.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+        self.data = mujoco.MjData(m)
+        free = next(
+            j
+            for j in range(m.njnt)
+            if m.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE
+            and m.body(int(m.jnt_bodyid[j])).name == robot.pelvis_name
+        )
+        self.root_qpos, self.root_dof = int(m.jnt_qposadr[free]), int(m.jnt_dofadr[free])
+        self.joint_qpos = np.array([m.jnt_qposadr[m.joint(n).id] for n in robot.joint_names])
+        self.data.qpos[self.root_qpos : self.root_qpos + 7] = robot.home_qpos[
+            robot.root_qpos : robot.root_qpos + 7
+        ]
+        self.data.qpos[self.joint_qpos] = robot.home_qpos[robot.joint_qpos]
+        mujoco.mj_forward(m, self.data)
+        pelvis = m.body(robot.pelvis_name).id
         R = self.data.xmat[pelvis].reshape(3, 3)
         self.com_in_pelvis_m = R.T @ (self.data.subtree_com[pelvis] - self.data.xpos[pelvis])
         self.com_height_m = float(self.data.subtree_com[pelvis][2])
@@ -118,7 +137,8 @@ class MultibodyZmp:
         )
         self._horizon_start_s: float | None = None
         self._home_joints = {
-            side: robot.home_qpos[robot.joint_qpos[6 * k : 6 * k + 6]] for k, side in enumerate(SIDES)
+            side: robot.home_qpos[robot.joint_qpos[6 * k : 6 * k + 6]]
+            for k, side in enumerate(SIDES)
         }
 
     def set_com_height(self, com_height_m: float) -> None:
@@ -155,11 +175,10 @@ class MultibodyZmp:
         yaw = np.concatenate([yaw[:1], yaw])
         R_pelvis = rot_z(yaw)
         qpos = np.zeros((n + 1, m.nq))
-        if robot.upper_joint_names:
-            qpos[:] = robot.home_qpos  # the upper body held at home
-        qpos[:, robot.root_qpos : robot.root_qpos + 3] = pos
-        qpos[:, robot.root_qpos + 3] = np.cos(0.5 * yaw)
-        qpos[:, robot.root_qpos + 6] = np.sin(0.5 * yaw)
+        root, dof = self.root_qpos, self.root_dof
+        qpos[:, root : root + 3] = pos
+        qpos[:, root + 3] = np.cos(0.5 * yaw)
+        qpos[:, root + 6] = np.sin(0.5 * yaw)
         feet = {"left": pattern.sampled.left_foot, "right": pattern.sampled.right_foot}
         if self.numeric_ik is not None:
             # Warm starts at the same times: a new horizon starts later than the last.
@@ -188,13 +207,13 @@ class MultibodyZmp:
                 else:
                     ankle += R_sole @ leg.ankle_in_sole_m
                 angles = leg_ik(hip, R_pelvis, ankle, R_sole, leg.thigh_m, leg.shank_m)
-            qpos[:, robot.joint_qpos[6 * k : 6 * k + 6]] = angles
+            qpos[:, self.joint_qpos[6 * k : 6 * k + 6]] = angles
         # Generalised coordinates minus the quaternion, plus the yaw: the pelvis only
         # yaws, so d(yaw)/dt is its angular velocity in both world and pelvis frames
         # (what mj_differentiatePos gives for this motion; checked in the tests).
-        coords = np.delete(qpos, np.s_[robot.root_qpos + 3 : robot.root_qpos + 7], axis=1)
-        coords = np.insert(coords, robot.root_dof + 3, np.zeros((2, n + 1)), axis=1)
-        coords = np.insert(coords, robot.root_dof + 5, np.unwrap(yaw), axis=1)
+        coords = np.delete(qpos, np.s_[root + 3 : root + 7], axis=1)
+        coords = np.insert(coords, dof + 3, np.zeros((2, n + 1)), axis=1)
+        coords = np.insert(coords, dof + 5, np.unwrap(yaw), axis=1)
         padded = np.concatenate([coords, 2 * coords[-1:] - coords[-2:-1]])
         qvel = (padded[2:] - padded[:-2]) / (2.0 * dt)
         qacc = (padded[2:] - 2.0 * padded[1:-1] + padded[:-2]) / (dt * dt)
@@ -213,7 +232,7 @@ class MultibodyZmp:
         if idx[-1] != n - 1:
             idx = np.append(idx, n - 1)
         wrench = np.empty((len(idx), 6))
-        a = robot.root_dof
+        a = self.root_dof
         qpos, qvel, qacc = motion.qpos[idx], motion.qvel[idx], motion.qacc[idx]
         d_qpos, d_qvel, d_qacc, d_qfrc = d.qpos, d.qvel, d.qacc, d.qfrc_inverse
         inverse, no_stage = mujoco.mj_inverseSkip, mujoco.mjtStage.mjSTAGE_NONE
@@ -223,8 +242,8 @@ class MultibodyZmp:
             d_qacc[:] = qacc[j]
             inverse(m, d, no_stage, 1)  # skip the sensors
             wrench[j] = d_qfrc[a : a + 6]
-        quat = qpos[:, robot.root_qpos + 3 : robot.root_qpos + 7]
-        pos = motion.qpos[idx, robot.root_qpos : robot.root_qpos + 3]
+        quat = qpos[:, self.root_qpos + 3 : self.root_qpos + 7]
+        pos = motion.qpos[idx, self.root_qpos : self.root_qpos + 3]
         force = wrench[:, :3]
         yaw = 2.0 * np.arctan2(quat[:, 3], quat[:, 0])
         torque = np.einsum("nij,nj->ni", rot_z(yaw), wrench[:, 3:])

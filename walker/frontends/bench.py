@@ -53,11 +53,13 @@ import numpy as np
 from walker.control.episode import run_episode
 from walker.control.multibody import MultibodyZmp
 from walker.control.records import ControlPeriod, EpisodeEnd
-from walker.control.simulation import SETTLE_S, LoopSettings
+from walker.control.simulation import SETTLE_S, LoopSettings, robot_step_limits
 from walker.errors import EXIT_OK, WalkerError
 from walker.frontends.plan import generation_ms, home_stance, offline_regenerations
 from walker.frontends.run import episode_for, run_scenario, simulation_for
 from walker.model import RobotModel
+from walker.retarget import scenario_for_robot
+from walker.robots import find_description
 from walker.planning import cart_table
 from walker.planning.config import WalkConfig
 from walker.planning.footsteps import StepLimits
@@ -219,7 +221,7 @@ def bench_regeneration(
     )
     multibody.set_com_height(config.z_c_m)
     left, right, com_xy = home_stance(robot)
-    limits = StepLimits(stance_width_m=float(np.linalg.norm(left.xy - right.xy)))
+    limits = robot_step_limits(robot, float(np.linalg.norm(left.xy - right.xy)))
     totals: list[float] = []
     parts: dict[str, list[float]] = {
         "cart_table_solve": [], "ik_horizon": [], "inverse_dynamics": [], "other": [],
@@ -270,7 +272,7 @@ def bench_lip_regeneration(robot: RobotModel, scenario: Scenario, walks: int) ->
         robot.home_com_height_m, -float(robot.model.opt.gravity[2])
     )
     left, right, com_xy = home_stance(robot)
-    limits = StepLimits(stance_width_m=float(np.linalg.norm(left.xy - right.xy)))
+    limits = robot_step_limits(robot, float(np.linalg.norm(left.xy - right.xy)))
     times: list[float] = []
     for walk in range(walks + 1):
         planner = OnlinePlanner(
@@ -784,13 +786,97 @@ def format_table(result: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+def run_robot_bench(name: str, quick: bool = False) -> dict[str, Any]:
+    """The robot's own figures beside the HRP-2L's, measured in the same run.
+
+    ``scenarios/forward.toml`` mapped onto the robot (:mod:`walker.retarget`): its
+    median three-step regeneration as the loop runs it, with the breakdown, and the
+    closed loop's real-time factor, each beside the HRP-2L's and as a ratio.
+
+    Args:
+        name: The robot (``--robot``).
+        quick: Fewer repeats.
+    """
+    settings = QUICK if quick else FULL
+    start = time.perf_counter()
+    reference_name = "hrp2l"
+    figures: dict[str, dict[str, Any]] = {}
+    with tempfile.TemporaryDirectory(prefix="walker-bench-") as tmp:
+        for robot_name in dict.fromkeys((name, reference_name)):
+            robot = RobotModel(robot=robot_name)
+            forward = scenario_for_robot(load_scenario(FORWARD), robot)
+            _progress(f"{robot_name}: regeneration")
+            regen = bench_regeneration(robot, forward, settings.regeneration_walks)
+            _progress(f"{robot_name}: closed loop (forward.toml)")
+            directory = Path(tmp) / robot_name
+            directory.mkdir()
+            loop = bench_closed_loop(robot, forward, settings.closed_loop_repeats, directory)
+            figures[robot_name] = {
+                "mass_kg": robot.total_mass_kg,
+                "closed_form_leg_ik": robot.leg is not None,
+                "regeneration_ms": regen.regeneration_ms,
+                "regeneration_breakdown_ms": regen.breakdown_ms,
+                "regeneration_count": regen.count,
+                "closed_loop_rtf": loop.closed_loop_rtf,
+                "closed_loop_fell": loop.fell,
+            }
+    mine, reference = figures[name], figures[reference_name]
+    out = {
+        "robot": name,
+        **mine,
+        "hrp2l_regeneration_ms": reference["regeneration_ms"],
+        "hrp2l_closed_loop_rtf": reference["closed_loop_rtf"],
+        "rtf_vs_hrp2l": mine["closed_loop_rtf"] / reference["closed_loop_rtf"],
+        "quick": quick,
+        "machine": machine_info(),
+        "bench_wall_s": time.perf_counter() - start,
+    }
+    return _finite(out)
+
+
+ROBOT_TARGETS = {
+    "regeneration_ms": Target("<= 20 ms (median)", high=20.0),
+    "rtf_vs_hrp2l": Target(">= 0.7", low=0.7),
+}
+
+
+def format_robot_table(result: dict[str, Any]) -> str:
+    """:func:`run_robot_bench`'s figures as a text table."""
+    rows = [("figure", "value", "target", "")]
+    for name in ("mass_kg", "regeneration_ms", "hrp2l_regeneration_ms", "closed_loop_rtf",
+                 "hrp2l_closed_loop_rtf", "rtf_vs_hrp2l"):  # fmt: skip
+        target = ROBOT_TARGETS.get(name)
+        met = target.met(result[name]) if target is not None else None
+        mark = {True: "ok", False: "MISSED", None: ""}[met]
+        rows.append((name, _format(result[name]), target.text if target else "", mark))
+        if name == "regeneration_ms":
+            for part, value in result["regeneration_breakdown_ms"].items():
+                rows.append((f"  {part}", _format(value), "", ""))
+    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
+    lines = [f"robot: {result['robot']}"]
+    lines += ["  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip() for r in rows]
+    m = result["machine"]
+    lines.append(
+        f"{m['date_utc']}  {m['processor']}, {m['cpu_count']} CPUs, Python {m['python']}, "
+        f"MuJoCo {m['mujoco']}  ({result['bench_wall_s']:.0f} s)"
+    )
+    return "\n".join(lines)
+
+
 def main_bench(args: argparse.Namespace) -> int:
-    """``walker bench [--json] [--quick]``: print the figures; exit 0."""
-    result = run_bench(quick=bool(args.quick))
+    """``walker bench [--json] [--quick] [--robot NAME]``: print the figures; exit 0."""
+    robot = getattr(args, "robot", None)
+    if robot is not None and robot != "hrp2l":
+        find_description(robot)  # an unknown name: one line listing the robots
+        result = run_robot_bench(robot, quick=bool(args.quick))
+        text = format_robot_table(result)
+    else:
+        result = run_bench(quick=bool(args.quick))
+        text = format_table(result)
     if args.json:
         json.dump(result, sys.stdout, allow_nan=False)
         sys.stdout.write("\n")
         sys.stdout.flush()
     else:
-        print(format_table(result))
+        print(text)
     return EXIT_OK

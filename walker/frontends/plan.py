@@ -19,6 +19,7 @@ import mujoco
 import numpy as np
 
 from walker.control.leg_ik import rot_z
+from walker.control.simulation import robot_step_limits
 from walker.control.multibody import MultibodyZmp
 from walker.frontends.results import json_number, median
 from walker.model import SIDES, RobotModel
@@ -241,7 +242,7 @@ def plan_config(
 
 
 def leg_extension_m(multibody: MultibodyZmp, pattern: Pattern) -> float:
-    """How far the longer hip-ankle distance of a pattern exceeds thigh + shank, m.
+    """How far the longer hip-ankle distance of a pattern exceeds the straight leg, m.
 
     The pelvis follows the pattern's CoM at ``multibody``'s height, as in
     :meth:`MultibodyZmp.motion`. Negative: both legs reach at every sample (by that much).
@@ -252,11 +253,14 @@ def leg_extension_m(multibody: MultibodyZmp, pattern: Pattern) -> float:
     feet = {"left": pattern.sampled.left_foot, "right": pattern.sampled.right_foot}
     worst = -math.inf
     for side in SIDES:
-        leg = robot.leg[side]
-        hip = pos + R @ leg.hip_in_pelvis_m
+        span = robot.leg_span[side]
+        hip = pos + R @ span.hip_in_pelvis_m
         ankle = feet[side][:, :3].copy()
-        ankle[:, 2] += leg.ankle_to_sole_m
-        reach = np.linalg.norm(hip - ankle, axis=1) - (leg.thigh_m + leg.shank_m)
+        if span.ankle_in_sole_m[0] == 0.0 and span.ankle_in_sole_m[1] == 0.0:
+            ankle[:, 2] += span.ankle_in_sole_m[2]
+        else:
+            ankle += rot_z(feet[side][:, 3]) @ span.ankle_in_sole_m
+        reach = np.linalg.norm(hip - ankle, axis=1) - span.length_m
         worst = max(worst, float(np.max(reach)))
     return worst
 
@@ -301,7 +305,7 @@ def _uncorrected_patterns(
     scenario: Scenario, config: WalkConfig, robot: RobotModel
 ) -> list[Pattern]:
     left, right, com_xy = home_stance(robot)
-    limits = StepLimits(stance_width_m=float(np.linalg.norm(left.xy - right.xy)))
+    limits = robot_step_limits(robot, float(np.linalg.norm(left.xy - right.xy)))
     planner = OnlinePlanner(
         config, limits, left, right, com_xy, config.first_swing, config.max_steps
     )
@@ -356,7 +360,7 @@ def plan_scenario(
     multibody = MultibodyZmp(robot, iterations=PLAN_CORRECTION_ITERATIONS, stride=1)
     multibody.set_com_height(height)
     left, right, com_xy = home_stance(robot)
-    limits = StepLimits(stance_width_m=float(np.linalg.norm(left.xy - right.xy)))
+    limits = robot_step_limits(robot, float(np.linalg.norm(left.xy - right.xy)))
     uncorrected: list[Pattern] = []
 
     def corrector(pattern: Pattern, solver: StartConstrainedSolver) -> Pattern:

@@ -180,30 +180,60 @@ class StepLimits:
         """Reach box's inner edge: least lateral distance in the support sole's frame."""
         return self.stance_width_m - self.reach_inward_m
 
-    def check(self, params: WalkParameters) -> None:
+    def check(self, params: WalkParameters, robot: str = "") -> None:
         """Raise :class:`WalkParameterError` if ``params`` is beyond the command range.
 
         For validating commands written down in advance (scenario files). The planner
         does not call it: it clips (:func:`next_footstep_clipped`).
+
+        Args:
+            params: The command.
+            robot: The robot's name, for the message.
         """
-        if params.stop:
-            return
-        check_finite(params)
-        if not self.sx_min_m <= params.sx_m <= self.sx_max_m:
-            raise WalkParameterError(
-                f"sx = {params.sx_m:g} m is beyond reach; allowed "
-                f"[{self.sx_min_m:g}, {self.sx_max_m:g}] m"
-            )
-        if not self.sy_min_m <= params.sy_m <= self.sy_max_m:
-            raise WalkParameterError(
-                f"sy = {params.sy_m:g} m is beyond reach; allowed "
-                f"[{self.sy_min_m:g}, {self.sy_max_m:g}] m"
-            )
-        if abs(params.stheta_rad) > self.stheta_max_rad + 1e-12:
-            raise WalkParameterError(
-                f"stheta = {math.degrees(params.stheta_rad):g} deg is beyond reach; "
-                f"allowed +-{math.degrees(self.stheta_max_rad):g} deg"
-            )
+        check_reach(
+            params,
+            (self.sx_min_m, self.sx_max_m),
+            (self.sy_min_m, self.sy_max_m),
+            self.stheta_max_rad,
+            robot,
+        )
+
+
+def check_reach(
+    params: WalkParameters,
+    sx_m: tuple[float, float],
+    sy_m: tuple[float, float],
+    stheta_max_rad: float,
+    robot: str = "",
+) -> None:
+    """Raise :class:`WalkParameterError` if a command is beyond a reach.
+
+    Args:
+        params: The command (a stop is always in reach).
+        sx_m: (min, max) step length, m.
+        sy_m: (min, max) distance between the feet, m.
+        stheta_max_rad: Largest heading change per step, either way.
+        robot: The robot's name, for the message.
+    """
+    if params.stop:
+        return
+    check_finite(params)
+    whose = f" of {robot}" if robot else ""
+    if not sx_m[0] <= params.sx_m <= sx_m[1]:
+        raise WalkParameterError(
+            f"sx = {params.sx_m:g} m is beyond the reach{whose}; allowed "
+            f"[{sx_m[0]:g}, {sx_m[1]:g}] m"
+        )
+    if not sy_m[0] <= params.sy_m <= sy_m[1]:
+        raise WalkParameterError(
+            f"sy = {params.sy_m:g} m is beyond the reach{whose}; allowed "
+            f"[{sy_m[0]:g}, {sy_m[1]:g}] m"
+        )
+    if abs(params.stheta_rad) > stheta_max_rad + 1e-12:
+        raise WalkParameterError(
+            f"stheta = {math.degrees(params.stheta_rad):g} deg is beyond the reach{whose}; "
+            f"allowed +-{math.degrees(stheta_max_rad):g} deg"
+        )
 
 
 def check_finite(params: WalkParameters) -> None:

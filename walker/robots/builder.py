@@ -208,7 +208,9 @@ def _add_scene(spec: mujoco.MjSpec) -> None:
     material = spec.add_material(name="groundplane", texuniform=True, texrepeat=[5, 5])
     material.reflectance = 0.2
     material.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "groundplane"
-    spec.worldbody.add_light(pos=[0, 0, 3], dir=[0, 0, -1], type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL)
+    spec.worldbody.add_light(
+        pos=[0, 0, 3], dir=[0, 0, -1], type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL
+    )
     spec.worldbody.add_geom(
         name=FLOOR_GEOM,
         type=mujoco.mjtGeom.mjGEOM_PLANE,
@@ -312,7 +314,9 @@ def _add_robot_elements(description: RobotDescription, spec: mujoco.MjSpec) -> N
         wanted.append((FORCE_SENSOR[side], mujoco.mjtSensor.mjSENS_FORCE, site, FT_SITE[side]))
         wanted.append((TORQUE_SENSOR[side], mujoco.mjtSensor.mjSENS_TORQUE, site, FT_SITE[side]))
     for side in SIDES:
-        wanted.append((CONTACT_SENSOR[side], mujoco.mjtSensor.mjSENS_CONTACT, geom, SOLE_GEOM[side]))
+        wanted.append(
+            (CONTACT_SENSOR[side], mujoco.mjtSensor.mjSENS_CONTACT, geom, SOLE_GEOM[side])
+        )
     wanted += [
         (GYRO_SENSOR, mujoco.mjtSensor.mjSENS_GYRO, site, IMU_SITE),
         (ACCEL_SENSOR, mujoco.mjtSensor.mjSENS_ACCELEROMETER, site, IMU_SITE),
@@ -364,7 +368,9 @@ def _home_keyframe(description: RobotDescription, model: mujoco.MjModel) -> np.n
     }
     mid_x = 0.0
     ik = {side: NumericLegIk(chains[side]) for side in SIDES}
-    pelvis = np.array([0.0, 0.0, -min(data.site_xpos[model.site(SOLE_SITE[s]).id][2] for s in SIDES)])
+    pelvis = np.array(
+        [0.0, 0.0, -min(data.site_xpos[model.site(SOLE_SITE[s]).id][2] for s in SIDES)]
+    )
     pelvis[2] -= 0.05  # start with the knees bent
     target = description.home_com_height_m
     assert target is not None
@@ -406,7 +412,9 @@ def _compile(description: RobotDescription) -> mujoco.MjModel:
         model = spec.compile()
     except ValueError as exc:
         message = " ".join(str(exc).split())
-        raise ModelError(f"{description.path}: MuJoCo could not compile the model: {message}") from exc
+        raise ModelError(
+            f"{description.path}: MuJoCo could not compile the model: {message}"
+        ) from exc
     if spec.key(HOME_KEY) is None:
         if description.home_com_height_m is None:
             raise ModelError(
@@ -421,6 +429,65 @@ def _compile(description: RobotDescription) -> mujoco.MjModel:
         spec.add_key(name=HOME_KEY, qpos=qpos.tolist(), ctrl=ctrl.tolist(), act=act)
         model = spec.compile()
     return model
+
+
+def _weld_upper_body(description: RobotDescription, spec: mujoco.MjSpec) -> None:
+    """Fix every joint outside the legs at its home angle (and drop its servo).
+
+    A hinge of axis a through anchor o (in its body's frame) turned by its home angle
+    moves the body to :math:`(p + R(o - R_a o),\\ q \\otimes q_a)`; the joint goes.
+    """
+    legs = set(description.joint_names)
+    for joint in list(spec.joints):
+        if joint.type != mujoco.mjtJoint.mjJNT_HINGE or joint.name in legs:
+            continue
+        angle = description.upper_body_home_rad.get(joint.name, 0.0)
+        body = joint.parent
+        axis = np.asarray(joint.axis, dtype=float)
+        axis /= np.linalg.norm(axis)
+        quat_joint = np.zeros(4)
+        mujoco.mju_axisAngle2Quat(quat_joint, axis, angle)
+        R_joint = np.zeros(9)
+        mujoco.mju_quat2Mat(R_joint, quat_joint)
+        anchor = np.asarray(joint.pos, dtype=float)
+        R_body = np.zeros(9)
+        mujoco.mju_quat2Mat(R_body, np.asarray(body.quat, dtype=float))
+        body.pos = np.asarray(body.pos) + R_body.reshape(3, 3) @ (
+            anchor - R_joint.reshape(3, 3) @ anchor
+        )
+        quat = np.zeros(4)
+        mujoco.mju_mulQuat(quat, np.asarray(body.quat, dtype=float), quat_joint)
+        body.quat = quat
+        for act in list(spec.actuators):
+            if act.target == joint.name:
+                spec.delete(act)
+        spec.delete(joint)
+
+
+_LEGS_CACHE: dict[str, mujoco.MjModel] = {}
+
+
+def build_legs_model(description: RobotDescription) -> mujoco.MjModel:
+    """The model with the upper body welded at its home angles: the free joint and the
+    twelve leg joints only, for the horizon's inverse dynamics (the same masses and
+    inertias; a held upper body does not move). A fresh copy each call.
+    """
+    key = repr(description)
+    if key not in _LEGS_CACHE:
+        spec = load_spec(description)
+        _check_names(description, spec)
+        _add_robot_elements(description, spec)
+        _weld_upper_body(description, spec)
+        for sensor in list(spec.sensors):
+            spec.delete(sensor)
+        for key_ in list(spec.keys):
+            spec.delete(key_)
+        try:
+            _LEGS_CACHE[key] = spec.compile()
+        except ValueError as exc:
+            message = " ".join(str(exc).split())
+            raise ModelError(f"{description.path}: the legs-only model: {message}") from exc
+    return copy.deepcopy(_LEGS_CACHE[key])
 
 
 def build_model(description: RobotDescription) -> mujoco.MjModel:

@@ -309,7 +309,9 @@ def parse_description(text: str, path: str | os.PathLike[str]) -> RobotDescripti
 
     walk = top.table("walk", _WALK)
     home_height = (
-        walk.number("home_com_height_m", positive=True) if "home_com_height_m" in walk.data else None
+        walk.number("home_com_height_m", positive=True)
+        if "home_com_height_m" in walk.data
+        else None
     )
     if home_height is None and source.urdf is not None:
         raise walk.error("home_com_height_m", "a URDF robot needs the home CoM height, m")
