@@ -94,7 +94,8 @@ def scenario_for_robot(scenario: Scenario, robot: RobotModel) -> Scenario:
     pushes = []
     for push in scenario.pushes:
         body = robot.pelvis_name if push.body == source.pelvis_name else push.body
-        force = tuple(mass_ratio * f for f in push.force_n)
+        fx, fy, fz = (mass_ratio * f for f in push.force_n)
+        force = (fx, fy, fz)
         pushes.append(dataclasses.replace(push, body=body, force_n=force))
     walk = scenario.walk
     if walk.com_height_m is not None:
@@ -119,7 +120,7 @@ def _check_bodies(scenario: Scenario, robot: RobotModel) -> None:
             raise ScenarioError(
                 scenario.path,
                 f"push[{i}].body",
-                f"no body {push.body!r} in {robot.name}; allowed: {', '.join(names)}",
+                f"no body {push.body!r} in the model of {robot.name}; allowed: {', '.join(names)}",
             )
 
 

@@ -9,7 +9,15 @@ import numpy as np
 import pytest
 
 from walker.control.measurement import ZmpSensors
-from walker.model import JOINT_NAMES, ROOT_JOINT, SIDES, SOLE_GEOM, RobotModel
+from walker.model import SIDES, SOLE_GEOM, RobotModel
+from walker.robots.builder import ROOT_JOINT
+
+JOINT_NAMES = tuple(
+    f"{side}_{joint}"
+    for side in SIDES
+    for joint in ("hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll")
+)
+"""The HRP-2L's leg joints, as its description names them."""
 from walker.planning.geometry import signed_distance_inside, sole_corners
 
 pytestmark = pytest.mark.sim
@@ -86,7 +94,7 @@ def test_twelve_hinges_in_hrp2_order_and_the_free_joint(robot: RobotModel) -> No
     assert m.joint(0).name == ROOT_JOINT
     assert m.jnt_type[0] == mujoco.mjtJoint.mjJNT_FREE
     names = tuple(m.joint(i).name for i in range(1, m.njnt))
-    assert names == JOINT_NAMES
+    assert names == JOINT_NAMES == robot.joint_names
     for i in range(1, m.njnt):
         assert m.jnt_type[i] == mujoco.mjtJoint.mjJNT_HINGE
         axis = AXES[m.joint(i).name.split("_", 1)[1]]

@@ -472,14 +472,19 @@ def test_model_error_in_the_scene_itself(tmp_path: Path) -> None:
     assert "included from" not in str(info.value)
 
 
-def test_model_lacking_a_required_element(tmp_path: Path) -> None:
+def test_model_lacking_a_sensor_gets_the_builders(tmp_path: Path) -> None:
+    """An MJCF without walker's F/T sensor: the builder adds it (by walker's name)."""
     directory = _model_copy(tmp_path)
     robot_xml = directory / "hrp2l.xml"
     text = robot_xml.read_text(encoding="utf-8")
     assert 'name="left_ankle_force"' in text
     robot_xml.write_text(text.replace('name="left_ankle_force"', 'name="renamed"'))
-    with pytest.raises(ModelError, match="lacks a required element.*left_ankle_force"):
-        RobotModel(directory / "scene.xml")
+    robot = RobotModel(directory / "scene.xml")
+    m = robot.model
+    added = m.sensor("left_ankle_force")
+    assert m.sensor("renamed").id < added.id  # the source's own, then the builder's
+    assert m.sensor_type[added.id] == mujoco.mjtSensor.mjSENS_FORCE
+    assert int(m.sensor_objid[added.id]) == robot.ft_site["left"]
 
 
 @pytest.mark.parametrize("command", ["run", "plan"])

@@ -197,7 +197,11 @@ BAD_CASES = {
         "walk.first_swing",
         "'left' or 'right'",
     ),
-    "sx_beyond_reach": (_replace("sx_m = 0.2", "sx_m = 0.5"), "command[0].sx_m", "beyond the reach"),
+    "sx_beyond_reach": (
+        _replace("sx_m = 0.2", "sx_m = 0.5"),
+        "command[0].sx_m",
+        "beyond the reach",
+    ),
     "stheta_beyond_reach": (
         _replace("stheta_deg = 10", "stheta_deg = 45"),
         "command[1].stheta_deg",

@@ -251,10 +251,10 @@ def chain_forward(
     s, c1 = np.sin(q), 1.0 - np.cos(q)
     # The rotations as columns: X[j] holds column j of every R_n, laid out (n, i), so
     # that one GEMM per joint multiplies all of them and the rest is contiguous.
-    X = np.zeros((3, n, 3))
+    columns = np.zeros((3, n, 3))
     for j in range(3):
-        X[j, :, j] = 1.0
-    X = X.reshape(3, 3 * n)
+        columns[j, :, j] = 1.0
+    X = columns.reshape(3, 3 * n)
     p = np.zeros((n, 3))
     axes, anchors = np.empty((n, 6, 3)), np.empty((n, 6, 3))
     for k in range(6):

@@ -26,8 +26,8 @@ import numpy as np
 
 from walker.control.leg_ik import NumericLegIk, leg_ik, rot_z
 from walker.model import SIDES, RobotModel
-from walker.robots.builder import build_legs_model
 from walker.planning.pattern import Pattern, StartConstrainedSolver, apply_correction
+from walker.robots.builder import build_legs_model
 
 
 @dataclass(frozen=True)
@@ -199,6 +199,7 @@ class MultibodyZmp:
                 solved = ik.solve(pos[at], R_pelvis[at], sole[at, :3], R_sole[at], start)
                 angles = midpoints_filled(solved, n + 1)
             else:
+                assert robot.leg is not None  # no numeric IK: the closed form applies
                 leg = robot.leg[side]
                 hip = pos + R_pelvis @ leg.hip_in_pelvis_m
                 ankle = sole[:, :3].copy()
@@ -221,7 +222,7 @@ class MultibodyZmp:
 
     def zmp(self, motion: HorizonMotion, still_from: int | None = None) -> np.ndarray:
         """Multi-body ZMP at every sample from ``mj_inverse``, shape (N, 2)."""
-        m, d, robot = self.model, self.data, self.robot
+        m, d = self.model, self.data
         n = motion.qpos.shape[0]
         idx = np.arange(0, n, self.stride)
         if still_from is not None and self.stride > 1 and still_from < n:

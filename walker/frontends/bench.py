@@ -58,13 +58,12 @@ from walker.errors import EXIT_OK, WalkerError
 from walker.frontends.plan import generation_ms, home_stance, offline_regenerations
 from walker.frontends.run import episode_for, run_scenario, simulation_for
 from walker.model import RobotModel
-from walker.retarget import scenario_for_robot
-from walker.robots import find_description
 from walker.planning import cart_table
 from walker.planning.config import WalkConfig
-from walker.planning.footsteps import StepLimits
 from walker.planning.online import OnlinePlanner
 from walker.planning.pattern import Pattern, solve_pattern
+from walker.retarget import scenario_for_robot
+from walker.robots import find_description
 from walker.scenario import Scenario, command_at, load_scenario
 
 ROOT = Path(__file__).resolve().parents[2]

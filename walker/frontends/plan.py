@@ -19,8 +19,8 @@ import mujoco
 import numpy as np
 
 from walker.control.leg_ik import rot_z
-from walker.control.simulation import robot_step_limits
 from walker.control.multibody import MultibodyZmp
+from walker.control.simulation import robot_step_limits
 from walker.frontends.results import json_number, median
 from walker.model import SIDES, RobotModel
 from walker.planning.book_walk import BOOK_CONFIG
@@ -28,7 +28,6 @@ from walker.planning.cart_table import zmp_of_com
 from walker.planning.config import GENERATORS, WalkConfig
 from walker.planning.footsteps import (
     Footstep,
-    StepLimits,
     WalkParameters,
     plan_footsteps,
     stance_footsteps,

@@ -396,8 +396,23 @@ def _home_keyframe(description: RobotDescription, model: mujoco.MjModel) -> np.n
 _CACHE: dict[str, mujoco.MjModel] = {}
 
 
+def _cache_key(description: RobotDescription) -> str:
+    """The description and its source files' states: an edited one builds anew."""
+    stamps = []
+    source = description.source
+    if source.mjcf is not None and source.mjcf.is_file():
+        files = [source.mjcf]
+        try:
+            root = ET.parse(source.mjcf).getroot()
+            files += [source.mjcf.parent / e.get("file", "") for e in root.iter("include")]
+        except (ET.ParseError, OSError):
+            pass
+        stamps = [(str(f), f.stat().st_mtime_ns, f.stat().st_size) for f in files if f.is_file()]
+    return repr((description, stamps))
+
+
 def _built(description: RobotDescription) -> mujoco.MjModel:
-    key = repr(description)  # the whole record: an edited description builds anew
+    key = _cache_key(description)
     if key not in _CACHE:
         _CACHE[key] = _compile(description)
     return _CACHE[key]
@@ -472,7 +487,7 @@ def build_legs_model(description: RobotDescription) -> mujoco.MjModel:
     twelve leg joints only, for the horizon's inverse dynamics (the same masses and
     inertias; a held upper body does not move). A fresh copy each call.
     """
-    key = repr(description)
+    key = _cache_key(description)
     if key not in _LEGS_CACHE:
         spec = load_spec(description)
         _check_names(description, spec)
