@@ -39,15 +39,14 @@ from typing import Any
 
 import walker
 from walker.errors import (
+    EXIT_BY_END_REASON,
     EXIT_FAILED,
     EXIT_INTERNAL,
     EXIT_OK,
     EXIT_SIGINT,
-    EXIT_SIGTERM,
     WalkerError,
 )
 
-_EXIT_BY_END = {"sigint": EXIT_SIGINT, "sigterm": EXIT_SIGTERM}
 _MODEL_HELP = "MJCF scene to load (default: models/hrp2l/scene.xml, or $WALKER_MODEL_DIR)"
 
 
@@ -126,8 +125,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
         _print_json(out)
     else:
         print(_run_summary(out))
-    if result.end_reason in _EXIT_BY_END:
-        return _EXIT_BY_END[result.end_reason]
+    if result.end_reason in EXIT_BY_END_REASON:
+        return EXIT_BY_END_REASON[result.end_reason]
     return EXIT_OK if result.passed else EXIT_FAILED
 
 

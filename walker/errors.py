@@ -13,8 +13,10 @@ EXIT_OK = 0
 EXIT_FAILED = 1  # an expectation failed or the robot fell
 EXIT_BAD_INPUT = 2  # bad scenario, bad log path, bad log file, bad model
 EXIT_INTERNAL = 3  # an unexpected exception: a bug in walker (the log is still closed)
-EXIT_SIGINT = 130
-EXIT_SIGTERM = 143
+EXIT_SIGINT = 130  # 128 + SIGINT: Ctrl-C stopped the run (or the sweep)
+EXIT_SIGTERM = 143  # 128 + SIGTERM: a scheduler, a CI timeout or `kill` stopped it
+EXIT_BY_END_REASON = {"sigint": EXIT_SIGINT, "sigterm": EXIT_SIGTERM}
+"""The exit code of a run (or a sweep) that a signal stopped, by its end reason."""
 
 
 class WalkerError(Exception):
