@@ -17,40 +17,55 @@ appended as cases finish, so an interrupted sweep keeps its rows and ``--resume`
 skips them), ``rows.parquet`` (the same rows, sorted by case, as a typed columnar
 table that pandas, polars and pyarrow read directly), ``summary.json`` and
 ``summary.png``.
+
+SIGINT or SIGTERM to the sweep process stops the sweep and every process it started:
+the queued cases are dropped, the running ones end at their next control period (their
+rows are not kept), the workers are gone within :data:`STOP_TIMEOUT_S`, a local Ray
+cluster is shut down, and the exit code is 130 or 143. A worker whose sweep died
+without a word (SIGKILL) stops itself.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import hashlib
+import inspect
 import itertools
 import json
 import math
 import multiprocessing
 import os
 import re
+import shutil
 import signal
 import sys
 import tempfile
+import threading
 import time
 import tomllib
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
+from multiprocessing.connection import Connection
 from pathlib import Path
+from types import FrameType
 from typing import Any
 
 import numpy as np
 
+from walker.control.records import EndReason
 from walker.errors import (
+    EXIT_BY_END_REASON,
     EXIT_FAILED,
     EXIT_OK,
-    EXIT_SIGINT,
+    EXIT_SIGTERM,
     FieldError,
     ScenarioError,
     WalkerError,
 )
 from walker.frontends.results import json_number
+from walker.frontends.signals import interruption
 
 IMPULSE = "impulse_ns"
 DIRECTION = "direction_deg"
@@ -71,6 +86,10 @@ METRIC_COLUMNS = (
 """Float columns of a row (NaN where a case gave nothing to measure)."""
 TIMING_COLUMNS = ("wall_time_s", "case_wall_s", "regeneration_ms_median", "log")
 """Columns that differ between two runs of the same case (everything else is equal)."""
+STOP_TIMEOUT_S = 3.0
+"""After SIGINT or SIGTERM, the workers still alive this long after are killed."""
+_TERM_INTERVAL_S = 0.1  # SIGTERM to the workers left, this often, until they are gone
+_POLL_S = 0.2  # how often the sweep looks for a signal while it waits for cases
 
 
 # ----------------------------------------------------------------------- sweep file
@@ -405,11 +424,48 @@ def _robot(model: str | None) -> Any:
     return _ROBOT
 
 
-def _init_worker(model: str | None) -> None:
-    """Pool initializer: an idle worker ignores Ctrl-C (the parent handles it); a
-    running case still hears it, through the run's own handler, and ends early."""
+def _init_worker(model: str | None, sweep_alive: Connection) -> None:
+    """Pool initializer: how a worker takes signals, and its model.
+
+    An idle worker ignores SIGINT (Ctrl-C reaches the whole process group; the sweep
+    handles it) and exits on SIGTERM (:func:`_exit_on_sigterm`). While a case runs, the
+    run's own handlers take both, and the case ends at its next control period.
+
+    Args:
+        model: The MJCF scene to compile once for the process.
+        sweep_alive: The read end of a pipe whose only write end the sweep process
+            holds: it reads end-of-file once the sweep is gone, however it went (even
+            SIGKILL), and the worker then stops itself (:func:`_watch_sweep`).
+    """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, _exit_on_sigterm)
+    threading.Thread(target=_watch_sweep, args=(sweep_alive,), daemon=True).start()
     _robot(model)
+
+
+def _exit_on_sigterm(signum: int, frame: FrameType | None) -> None:
+    """SIGTERM outside a run: leave through ``SystemExit``, so that ``finally`` blocks
+    run (a case's temporary log is removed), rather than die on the spot."""
+    raise SystemExit(EXIT_SIGTERM)
+
+
+def _watch_sweep(sweep_alive: Connection) -> None:
+    """Stop this worker once the sweep process is gone (a backstop: the sweep stops its
+    workers itself when it can, :func:`_stop_workers`).
+
+    A worker's parent is the forkserver, not the sweep, and the forkserver lives as long
+    as a worker does; the pool's queues never read end-of-file either, since every
+    worker holds their write ends. Without this an orphaned worker waits forever.
+    """
+    with contextlib.suppress(EOFError, OSError):
+        sweep_alive.recv_bytes()  # nothing is ever sent: this returns at end-of-file
+    deadline = time.monotonic() + STOP_TIMEOUT_S
+    while time.monotonic() < deadline:
+        # SIGTERM ends a running case at its next control period (its log closed) and
+        # makes an idle worker exit; repeated, in case it had taken the next case.
+        os.kill(os.getpid(), signal.SIGTERM)
+        time.sleep(_TERM_INTERVAL_S)
+    os._exit(EXIT_SIGTERM)
 
 
 def run_case(task: dict[str, Any]) -> dict[str, Any]:
@@ -426,7 +482,9 @@ def run_case(task: dict[str, Any]) -> dict[str, Any]:
         scenario = parse_scenario(task["text"], f"{task['sweep']} case {task['index']}",
                                   robot.body_names)  # fmt: skip
         if log is None:
-            fd, tmp = tempfile.mkstemp(suffix=".mcap", prefix="walker-sweep-")
+            # In the sweep's own temporary directory, which it removes at the end: a
+            # worker killed before it could remove its file leaves nothing behind.
+            fd, tmp = tempfile.mkstemp(suffix=".mcap", prefix="case-", dir=task["tmp_dir"])
             os.close(fd)
         result = run_scenario(scenario, robot=robot, log_path=log or tmp).as_dict()
         failed = [e["name"] for e in result["expectations"] if not e["passed"]]
@@ -450,21 +508,65 @@ def run_case(task: dict[str, Any]) -> dict[str, Any]:
 
 
 def _run_process(
-    tasks: list[dict[str, Any]], workers: int, model: str | None, done: Callable[[dict], None]
-) -> None:
+    tasks: list[dict[str, Any]],
+    workers: int,
+    model: str | None,
+    done: Callable[[dict], None],
+    stopped: Callable[[], EndReason | None],
+) -> EndReason | None:
+    """Run the tasks on a process pool until they are done or ``stopped()`` says a
+    signal came.
+
+    Whenever it returns early (a signal, or an exception raised by ``done``), the
+    queued cases are dropped and the workers are stopped before it returns.
+
+    Returns:
+        The signal that stopped it, or ``None`` when every task ran.
+    """
     methods = multiprocessing.get_all_start_methods()
     ctx = multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
+    sweep_alive, alive_writer = ctx.Pipe(duplex=False)
     pool = ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init_worker,
-                               initargs=(model,))  # fmt: skip
+                               initargs=(model, sweep_alive))  # fmt: skip
+    pending: set[Future] = set()
     try:
-        pending: set[Future] = {pool.submit(run_case, t) for t in tasks}
-        while pending:
-            finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+        pending = {pool.submit(run_case, t) for t in tasks}
+        while pending and not stopped():
+            # A timeout, so that a signal's flag is seen within _POLL_S.
+            finished, pending = wait(pending, timeout=_POLL_S, return_when=FIRST_COMPLETED)
             for future in finished:
                 done(future.result())
     finally:
-        # On Ctrl-C: drop the queued cases; the running ones end at their next period.
+        if pending:
+            for future in pending:
+                future.cancel()
+            # shutdown(cancel_futures=True) alone drops only the cases not yet handed to
+            # a worker: the running ones (and the one queued next) would run to the end.
+            _stop_workers(list(pool._processes.values()))
         pool.shutdown(wait=True, cancel_futures=True)
+        alive_writer.close()
+        sweep_alive.close()
+    return stopped()
+
+
+def _stop_workers(processes: Sequence[multiprocessing.process.BaseProcess]) -> None:
+    """End the pool's workers within :data:`STOP_TIMEOUT_S`.
+
+    SIGTERM, every :data:`_TERM_INTERVAL_S`: a running case ends at its next control
+    period with its log closed (its row, cut short, is not kept), an idle worker exits.
+    A worker that finished its case in between may have taken the next queued one, hence
+    the repeats. SIGKILL whatever is left at the deadline.
+    """
+    deadline = time.monotonic() + STOP_TIMEOUT_S
+    while (alive := [p for p in processes if p.is_alive()]) and time.monotonic() < deadline:
+        for process in alive:
+            process.terminate()
+        for process in alive:
+            process.join(timeout=_TERM_INTERVAL_S / len(alive))
+    for process in processes:
+        if process.is_alive():
+            process.kill()
+        process.join()
 
 
 def _run_ray(
@@ -472,28 +574,59 @@ def _run_ray(
     workers: int | None,
     address: str | None,
     done: Callable[[dict], None],
-) -> None:
+    stopped: Callable[[], EndReason | None],
+) -> EndReason | None:
+    """Run the tasks as Ray tasks until they are done or ``stopped()`` says a signal came.
+
+    Whenever it returns early, the tasks left are cancelled (``force=True`` kills the
+    workers running them) and Ray is shut down; a local cluster that ``ray.init``
+    started here (no ``address``) goes with it, and its processes have exited when this
+    returns.
+
+    Returns:
+        The signal that stopped it, or ``None`` when every task ran.
+    """
     try:
         import ray
     except ImportError:
         raise WalkerError("--backend ray needs Ray: pip install -e '.[ray]'") from None
-    if address is None:
-        ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False,
-                 configure_logging=False)  # fmt: skip
-    else:
-        ray.init(address=address, log_to_driver=False)
     try:
-        remote = ray.remote(num_cpus=1, max_retries=0)(run_case)
-        refs = [remote.remote(t) for t in tasks]
+        # ray.init replaces the sweep's SIGTERM handler with its own, which raises
+        # SystemExit (once a local node runs, after killing its processes).
+        if address is None:
+            ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False,
+                     configure_logging=False)  # fmt: skip
+        else:
+            ray.init(address=address, log_to_driver=False)
+    except SystemExit:
+        _shutdown_ray(ray)
+        return EndReason.SIGTERM
+    with interruption() as stopped_here:  # the sweep's handlers again, in place of Ray's
+
+        def stop() -> EndReason | None:
+            return stopped() or stopped_here()
+
         try:
-            while refs:
-                finished, refs = ray.wait(refs, num_returns=1)
-                done(ray.get(finished[0]))
-        except BaseException:
-            for ref in refs:
-                ray.cancel(ref)
-            raise
-    finally:
+            remote = ray.remote(num_cpus=1, max_retries=0)(run_case)
+            refs = [] if stop() else [remote.remote(t) for t in tasks]
+            try:
+                while refs and not stop():
+                    finished, refs = ray.wait(refs, num_returns=1, timeout=_POLL_S)
+                    for ref in finished:
+                        done(ray.get(ref))
+            finally:
+                for ref in refs:
+                    ray.cancel(ref, force=True)
+        finally:
+            _shutdown_ray(ray)
+        return stop()
+
+
+def _shutdown_ray(ray: Any) -> None:
+    """``ray.shutdown()``, and wait for the processes of a local cluster to exit."""
+    if "wait_for_processes" in inspect.signature(ray.shutdown).parameters:
+        ray.shutdown(wait_for_processes=True)
+    else:  # an older Ray: the processes are signalled, not waited for
         ray.shutdown()
 
 
@@ -693,9 +826,15 @@ def run_sweep(
 ) -> tuple[int, dict[str, Any]]:
     """Run a sweep's pending cases, then write the Parquet table, summary and figure.
 
+    SIGINT or SIGTERM stops the sweep: the queued cases are dropped, the running ones
+    end at their next control period (within :data:`STOP_TIMEOUT_S` every worker has
+    exited, and a local Ray cluster is shut down), and the journal keeps every finished
+    row, so that ``resume=True`` runs the rest.
+
     Returns:
         ``(exit code, summary)``: 0 when every case passed, 1 otherwise (or when cases
-        are left to run), 130 after Ctrl-C (the finished rows are kept).
+        are left to run), 130 after SIGINT (Ctrl-C), 143 after SIGTERM (the finished
+        rows are kept).
     """
     from tqdm import tqdm
 
@@ -728,36 +867,53 @@ def run_sweep(
     bar = tqdm(total=len(tasks), unit="case", desc=sweep.name, file=sys.stderr,
                disable=not progress, dynamic_ncols=True)  # fmt: skip
     start = time.perf_counter()
-    interrupted = False
-    with open(journal, "a", encoding="utf-8") as jf:
+    stopped_by: EndReason | None = None
+    # From here until the summary is written, SIGINT and SIGTERM only set a flag, which
+    # the backends poll: a row is never cut in the middle of its journal line, the
+    # workers are stopped rather than orphaned, and the summary files are written whole.
+    with interruption() as stopped:
+        with open(journal, "a", encoding="utf-8") as jf:
 
-        def done(row: dict[str, Any]) -> None:
-            if row.get("end_reason") in ("sigint", "sigterm"):
-                return  # cut short: not a result, run again on --resume
-            rows[row["case"]] = row
-            jf.write(json.dumps(row, allow_nan=False) + "\n")
-            jf.flush()
-            if not row.get("passed"):
-                bar.write(_failure_line(row), file=sys.stderr)
-            bar.update(1)
+            def done(row: dict[str, Any]) -> None:
+                if row.get("end_reason") in EXIT_BY_END_REASON:
+                    return  # cut short by a signal: not a result, run again on --resume
+                rows[row["case"]] = row
+                jf.write(json.dumps(row, allow_nan=False) + "\n")
+                jf.flush()
+                if not row.get("passed"):
+                    bar.write(_failure_line(row), file=sys.stderr)
+                bar.update(1)
 
-        try:
-            if not tasks:
-                pass
-            elif backend == "ray":
-                _run_ray(tasks, workers if address is None else None, address, done)
-            else:
-                _run_process(tasks, min(workers, len(tasks)), model, done)
-        except KeyboardInterrupt:
-            interrupted = True
-        finally:
-            bar.close()
-    wall = time.perf_counter() - start
-    summary = summarize(list(rows.values()), sweep, out, wall, workers, backend)
-    if interrupted:
-        print(f"walker: sweep interrupted: {len(rows)} of {len(sweep.cases)} cases kept in "
-              f"{journal}; --resume runs the rest", file=sys.stderr)  # fmt: skip
-        return EXIT_SIGINT, summary
+            # The workers' temporary logs: the sweep removes the directory, so that a
+            # worker stopped before it removed its own file leaves nothing behind. A Ray
+            # cluster that it joins (--address) may be other machines: not there.
+            remote = backend == "ray" and address is not None
+            tmp_dir = None if remote else tempfile.mkdtemp(prefix="walker-sweep-")
+            for task in tasks:
+                task["tmp_dir"] = tmp_dir
+            try:
+                if not tasks:
+                    pass
+                elif backend == "ray":
+                    ray_workers = workers if address is None else None
+                    stopped_by = _run_ray(tasks, ray_workers, address, done, stopped)
+                else:
+                    stopped_by = _run_process(tasks, min(workers, len(tasks)), model, done,
+                                              stopped)  # fmt: skip
+            except KeyboardInterrupt:  # no handlers outside the main thread
+                stopped_by = EndReason.SIGINT
+            finally:
+                bar.close()
+                if tmp_dir is not None:
+                    shutil.rmtree(tmp_dir, ignore_errors=True)
+        wall = time.perf_counter() - start
+        summary = summarize(list(rows.values()), sweep, out, wall, workers, backend)
+        stopped_by = stopped_by or stopped()
+    if stopped_by is not None:
+        print(f"walker: sweep stopped by {stopped_by.value.upper()}: {len(rows)} of "
+              f"{len(sweep.cases)} cases kept in {journal}; --resume runs the rest",
+              file=sys.stderr)  # fmt: skip
+        return EXIT_BY_END_REASON[stopped_by.value], summary
     complete = len(rows) == len(sweep.cases)
     return (EXIT_OK if complete and summary["failed"] == 0 else EXIT_FAILED), summary
 
