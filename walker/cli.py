@@ -437,7 +437,8 @@ def build_parser() -> argparse.ArgumentParser:
         "sweep", parents=[common], help="run many cases of a scenario in parallel",
         description="Run a sweep file's cases (a grid over scenario values, random joystick "
         "runs) on a process pool or Ray; write rows.parquet, summary.json and summary.png. "
-        "Exit 0 when every case passed, 1 otherwise, 130 after Ctrl-C (finished rows kept).",
+        "Exit 0 when every case passed, 1 otherwise, 130 after SIGINT (Ctrl-C), 143 after "
+        "SIGTERM (finished rows kept, every worker stopped).",
     )  # fmt: skip
     sweep.add_argument("sweep", metavar="SWEEP", help="sweep .toml file (scenarios/sweeps/)")
     sweep.add_argument("--workers", type=int, metavar="N", help="parallel cases (default: cores)")
