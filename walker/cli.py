@@ -39,15 +39,14 @@ from typing import Any
 
 import walker
 from walker.errors import (
+    EXIT_BY_END_REASON,
     EXIT_FAILED,
     EXIT_INTERNAL,
     EXIT_OK,
     EXIT_SIGINT,
-    EXIT_SIGTERM,
     WalkerError,
 )
 
-_EXIT_BY_END = {"sigint": EXIT_SIGINT, "sigterm": EXIT_SIGTERM}
 _MODEL_HELP = "MJCF scene to load instead of the robot's own model (it must use its names)"
 _ROBOT_HELP = (
     "robot to walk: a folder of models/ (hrp2l, talos, g1; default: the scenario's robot, "
@@ -128,8 +127,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
         _print_json(out)
     else:
         print(_run_summary(out))
-    if result.end_reason in _EXIT_BY_END:
-        return _EXIT_BY_END[result.end_reason]
+    if result.end_reason in EXIT_BY_END_REASON:
+        return EXIT_BY_END_REASON[result.end_reason]
     return EXIT_OK if result.passed else EXIT_FAILED
 
 
@@ -444,7 +443,8 @@ def build_parser() -> argparse.ArgumentParser:
         "sweep", parents=[common], help="run many cases of a scenario in parallel",
         description="Run a sweep file's cases (a grid over scenario values, random joystick "
         "runs) on a process pool or Ray; write rows.parquet, summary.json and summary.png. "
-        "Exit 0 when every case passed, 1 otherwise, 130 after Ctrl-C (finished rows kept).",
+        "Exit 0 when every case passed, 1 otherwise, 130 after SIGINT (Ctrl-C), 143 after "
+        "SIGTERM (finished rows kept, every worker stopped).",
     )  # fmt: skip
     sweep.add_argument("sweep", metavar="SWEEP", help="sweep .toml file (scenarios/sweeps/)")
     sweep.add_argument("--workers", type=int, metavar="N", help="parallel cases (default: cores)")

@@ -12,13 +12,14 @@ from walker.control.measurement import ZmpSensors
 from walker.model import SIDES, SOLE_GEOM, RobotModel
 from walker.robots.builder import ROOT_JOINT
 
+from walker.planning.geometry import signed_distance_inside, sole_corners
+
 JOINT_NAMES = tuple(
     f"{side}_{joint}"
     for side in SIDES
     for joint in ("hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_roll")
 )
 """The HRP-2L's leg joints, as its description names them."""
-from walker.planning.geometry import signed_distance_inside, sole_corners
 
 pytestmark = pytest.mark.sim
 
