@@ -51,6 +51,7 @@ from walker.errors import (
     WalkerError,
 )
 from walker.frontends.results import json_number
+from walker.scenario_toml import dump_scenario
 
 IMPULSE = "impulse_ns"
 DIRECTION = "direction_deg"
@@ -191,38 +192,6 @@ def apply_overrides(base: dict[str, Any], overrides: dict[str, Any]) -> dict[str
             force = force / n * float(d[IMPULSE]) / duration
         push["force_n"] = [round(float(f), 9) + 0.0 for f in force]
     return data
-
-
-def _toml_value(value: Any) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, int):
-        return str(value)
-    if isinstance(value, float):
-        return repr(value) if math.isfinite(value) else ("nan" if math.isnan(value) else "inf")
-    if isinstance(value, str):
-        return json.dumps(value, ensure_ascii=False)
-    if isinstance(value, list):
-        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
-    raise TypeError(f"cannot write {value!r} to TOML")
-
-
-def dump_scenario(data: dict[str, Any], header: Sequence[str] = ()) -> str:
-    """A scenario's TOML data back as TOML text (scalars, tables, arrays of tables)."""
-    lines = [f"# {h}" for h in header]
-    for key, value in data.items():
-        if not isinstance(value, (dict, list)) or (
-            isinstance(value, list) and not any(isinstance(v, dict) for v in value)
-        ):
-            lines.append(f"{key} = {_toml_value(value)}")
-    for key, value in data.items():
-        if isinstance(value, dict):
-            lines += ["", f"[{key}]", *(f"{k} = {_toml_value(v)}" for k, v in value.items())]
-    for key, value in data.items():
-        if isinstance(value, list) and any(isinstance(v, dict) for v in value):
-            for entry in value:
-                lines += ["", f"[[{key}]]", *(f"{k} = {_toml_value(v)}" for k, v in entry.items())]
-    return "\n".join(lines) + "\n"
 
 
 def _axis_values(path: str, i: int, entry: object) -> tuple[str, tuple[Any, ...]]:

@@ -1,0 +1,57 @@
+"""Scenario data back to TOML text: what ``walker sweep --export-case`` and ``walker
+drive --record`` write, and :func:`walker.scenario.parse_scenario` reads.
+
+Python's ``tomllib`` only reads TOML; scenarios need only scalars, flat tables and
+arrays of flat tables, which :func:`dump_scenario` writes. Floats are written with
+``repr``, the shortest text that reads back as the same double, so a scenario written
+here parses to exactly the values it was written from.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Sequence
+from typing import Any
+
+
+def toml_value(value: Any) -> str:
+    """One TOML value: a boolean, an integer, a float (round-tripping), a string or a list.
+
+    Raises:
+        TypeError: The value is none of these.
+    """
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        return repr(value) if math.isfinite(value) else ("nan" if math.isnan(value) else "inf")
+    if isinstance(value, str):
+        return json.dumps(value, ensure_ascii=False)
+    if isinstance(value, list):
+        return "[" + ", ".join(toml_value(v) for v in value) + "]"
+    raise TypeError(f"cannot write {value!r} to TOML")
+
+
+def dump_scenario(data: dict[str, Any], header: Sequence[str] = ()) -> str:
+    """A scenario's TOML data back as TOML text (scalars, tables, arrays of tables).
+
+    Args:
+        data: The document, as ``tomllib`` reads it.
+        header: Comment lines written first (without their ``#``).
+    """
+    lines = [f"# {h}" for h in header]
+    for key, value in data.items():
+        if not isinstance(value, (dict, list)) or (
+            isinstance(value, list) and not any(isinstance(v, dict) for v in value)
+        ):
+            lines.append(f"{key} = {toml_value(value)}")
+    for key, value in data.items():
+        if isinstance(value, dict):
+            lines += ["", f"[{key}]", *(f"{k} = {toml_value(v)}" for k, v in value.items())]
+    for key, value in data.items():
+        if isinstance(value, list) and any(isinstance(v, dict) for v in value):
+            for entry in value:
+                lines += ["", f"[[{key}]]", *(f"{k} = {toml_value(v)}" for k, v in entry.items())]
+    return "\n".join(lines) + "\n"
