@@ -133,16 +133,31 @@ class Episode:
         self.sim = sim
         self.pushes = tuple(pushes)
         self.recorders = list(recorders)
-        self.push_bodies = []
-        for i, push in enumerate(self.pushes):
-            body_id = mujoco.mj_name2id(sim.model, mujoco.mjtObj.mjOBJ_BODY, push.body)
-            if body_id < 0:
-                raise FieldError(f"push[{i}].body", f"no body {push.body!r} in the model")
-            self.push_bodies.append(body_id)
+        self.push_bodies = [self._body_of(i, push) for i, push in enumerate(self.pushes)]
         self._pushing = [False] * len(self.pushes)
         self._last_command: object = _NO_COMMAND_YET
         self.end: EpisodeEnd | None = None
         self.warning_messages: list[str] = []
+
+    def _body_of(self, index: int, push: Push) -> int:
+        body_id = mujoco.mj_name2id(self.sim.model, mujoco.mjtObj.mjOBJ_BODY, push.body)
+        if body_id < 0:
+            raise FieldError(f"push[{index}].body", f"no body {push.body!r} in the model")
+        return body_id
+
+    def add_push(self, push: Push) -> None:
+        """Add a push while the episode runs (a live drive's push key).
+
+        It acts from the first period that starts at or after ``push.t_s``, exactly as
+        if it had been given to the constructor.
+
+        Raises:
+            FieldError: The push names a body the model lacks.
+        """
+        body_id = self._body_of(len(self.pushes), push)
+        self.pushes = (*self.pushes, push)
+        self.push_bodies.append(body_id)
+        self._pushing.append(False)
 
     def step(self, command: WalkParameters | None) -> ControlPeriod | None:
         """One control period under ``command``.

@@ -61,9 +61,11 @@ class EndReason(enum.Enum):
     ERROR = "error"
     """An exception escaped the loop (re-raised after the log was closed)."""
     RESET = "reset"
-    """The gym env was reset before the episode ended by itself."""
+    """The gym env was reset, or a live drive reset to standing, before the episode
+    ended by itself."""
     CLOSED = "closed"
-    """The gym env was closed before the episode ended by itself."""
+    """The gym env was closed, or a live drive's window or time ran out, before the
+    episode ended by itself."""
 
 
 @dataclass(frozen=True)
