@@ -10,7 +10,9 @@ Subcommands:
   book's example parameters;
 * ``walker report LOG``: recompute a run's metrics (and a figure) from its log;
 * ``walker sweep SWEEP``: run a grid or a random campaign of scenarios in parallel
-  (a process pool or Ray) into one Parquet table and a summary.
+  (a process pool or Ray) into one Parquet table and a summary;
+* ``walker drive [SCENARIO]``: walk the robot live in the MuJoCo viewer from the
+  keyboard or a gamepad, logged, and recorded as a scenario with ``--record``.
 
 Exit codes: 0 passed, 1 an expectation failed, the robot fell or the physics diverged,
 2 bad input (one line ``walker: error: <message>`` on stderr; ``--debug`` adds the
@@ -32,6 +34,7 @@ import json
 import math
 import os
 import sys
+import textwrap
 import traceback
 from collections.abc import Sequence
 from pathlib import Path
@@ -342,6 +345,32 @@ def _report_summary(metrics: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+# ------------------------------------------------------------------------------ drive
+
+
+def _drive_robot(args: argparse.Namespace) -> Any:
+    """The robot of ``walker drive``: the one place it is chosen (``--model XML`` today;
+    a ``--robot NAME`` option belongs here)."""
+    from walker.model import RobotModel
+
+    return RobotModel(args.model)
+
+
+def _cmd_drive(args: argparse.Namespace) -> int:
+    if args.headless and args.script is None:
+        raise WalkerError("walker drive --headless needs --script EVENTS.json")
+    if not args.headless and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        raise WalkerError(
+            "walker drive opens a window and needs a display ($DISPLAY); without one, run "
+            "it under xvfb-run, or replay a script with --headless --script EVENTS.json"
+        )
+    _import_mujoco()
+    from walker.frontends.drive.main import main_drive
+
+    robot = _drive_robot(args)
+    return main_drive(args, robot)
+
+
 def _cmd_bench(args: argparse.Namespace) -> int:
     _import_mujoco()
     from walker.frontends.bench import main_bench
@@ -424,6 +453,50 @@ def build_parser() -> argparse.ArgumentParser:
     )
     report.add_argument("--json", action="store_true", help="print one JSON object")
     report.set_defaults(func=_cmd_report)
+
+    from walker.frontends.drive.bindings import help_text
+
+    drive = sub.add_parser(
+        "drive", parents=[common], help="walk the robot live in the MuJoCo viewer",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        description=textwrap.fill(
+            "Walk the robot live in the MuJoCo viewer from the keyboard or a gamepad, "
+            "paced to the wall clock, and keep the drive: the usual MCAP log, and with "
+            "--record a scenario file that `walker run` replays to the same states. A "
+            "scenario sets the walk and the stabilizer; its commands and pushes are not used."
+        ),
+        epilog="controls (also shown in the viewer; F8 hides them):\n" + help_text()
+        + "\n\n" + textwrap.fill(
+            "Home resets to standing and starts a new take: its files get a -2, -3, ... "
+            "suffix. Closing the window, Ctrl-C or SIGTERM end the drive with its log and "
+            "record written. Exit 0, or 130 / 143 after SIGINT / SIGTERM."
+        ),
+    )  # fmt: skip
+    drive.add_argument("scenario", metavar="SCENARIO", nargs="?",
+                       help="scenario .toml whose walk and stabilizer to drive with")  # fmt: skip
+    drive.add_argument("--model", metavar="XML", help=_MODEL_HELP)
+    drive.add_argument("--log", metavar="PATH",
+                       help="MCAP log to write (default: logs/<record stem>.mcap)")  # fmt: skip
+    drive.add_argument("--record", metavar="OUT.toml",
+                       help="write the drive's commands and pushes as a scenario")  # fmt: skip
+    drive.add_argument("--gamepad", metavar="DEVICE", nargs="?", const="auto",
+                       help="also drive from a gamepad: /dev/input/eventN, or none given: the "
+                       "first one found (needs pip install 'walker[gamepad]')")  # fmt: skip
+    drive.add_argument("--push-impulse", metavar="NS", type=float, default=20.0,
+                       help="impulse of a push key, N s, over 0.1 s (default 20)")  # fmt: skip
+    drive.add_argument("--no-stabilizer", action="store_true", help="drive open loop")
+    testing = drive.add_argument_group("scripted drives (tests, the README's screenshot)")
+    testing.add_argument("--script", metavar="EVENTS.json",
+                         help="also apply these timed events: a JSON list of {period, kind "
+                         "(key, button, axis), code, value}")  # fmt: skip
+    testing.add_argument("--headless", action="store_true",
+                         help="no window: run the script unpaced (for CI)")  # fmt: skip
+    testing.add_argument("--duration", metavar="S", type=float,
+                         help="stop after S s (wall clock in the viewer, simulated headless; "
+                         "headless default: 1 s after the script's last event)")  # fmt: skip
+    testing.add_argument("--screenshot", metavar="PNG",
+                         help="write the X screen as a PNG before closing (needs xwd)")  # fmt: skip
+    drive.set_defaults(func=_cmd_drive)
 
     bench = sub.add_parser(
         "bench", parents=[common], help="measure the performance figures in one run",
