@@ -9,7 +9,7 @@ the simulation: the drive is exactly its recorded commands and pushes.
 
 Drawn into ``handle.user_scn`` beyond the robot: the next three planned footsteps
 (blue left, orange right), the planned ZMP (green) and the measured ZMP (red), the
-CoM (yellow, with a line down to the ground) and the measured support polygon
+CoM (yellow, with a line down to a disc on the ground) and the measured support polygon
 (white). The text overlay (:mod:`.overlay`) gives the command, the ZMP error, the
 support phase and the real-time factor, and says when the loop falls behind.
 """
@@ -123,14 +123,17 @@ def draw_markers(scene: mujoco.MjvScene, session: DriveSession) -> None:
         return
     sphere = mujoco.mjtGeom.mjGEOM_SPHERE
     zmp = record.zmp_planned_xy
-    markers.add(sphere, (0.018, 0, 0), np.array([zmp[0], zmp[1], 0.01]), _RGBA["zmp_planned"])
+    markers.add(sphere, (0.022, 0, 0), np.array([zmp[0], zmp[1], 0.01]), _RGBA["zmp_planned"])
     measured = record.zmp_measured_xy
     if measured is not None:
         point = np.array([measured[0], measured[1], 0.01])
-        markers.add(sphere, (0.015, 0, 0), point, _RGBA["zmp_measured"])
+        markers.add(sphere, (0.018, 0, 0), point, _RGBA["zmp_measured"])
     com = record.p_world_com
     markers.add(sphere, (0.035, 0, 0), com, _RGBA["com"])
-    markers.line(com, np.array([com[0], com[1], 0.0]), _RGBA["com"], 2.0)
+    # The CoM is inside the body: its ground projection, a disc, is what one sees.
+    ground = np.array([com[0], com[1], 0.006])
+    markers.add(mujoco.mjtGeom.mjGEOM_CYLINDER, (0.03, 0.001, 0), ground, _RGBA["com"])
+    markers.line(com, ground, _RGBA["com"], 2.0)
     polygon = np.asarray(measured_support_polygon(record, session.robot.sole_size_m), float)
     for i in range(len(polygon)):
         a, b = polygon[i], polygon[(i + 1) % len(polygon)]
