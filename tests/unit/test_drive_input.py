@@ -225,3 +225,13 @@ def test_read_xwd_decodes_a_dump(bits: int) -> None:
     framed = np.zeros((9, 12, 3), dtype=np.uint8)
     framed[1:6, 2:9] = np.maximum(image, 1)
     assert crop_black(framed).shape == (5, 7, 3)
+
+
+def test_without_a_gamepad_one_line_says_what_was_looked_for(tmp_path) -> None:
+    from walker.frontends.drive.gamepad import find_gamepad
+
+    found = find_gamepad(str(tmp_path / "event99"))
+    assert found.source is None
+    assert "\n" not in found.message
+    # Without evdev it says so; with it, it names the device it tried.
+    assert "evdev" in found.message or "event99" in found.message
