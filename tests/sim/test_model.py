@@ -10,9 +10,8 @@ import pytest
 
 from walker.control.measurement import ZmpSensors
 from walker.model import SIDES, SOLE_GEOM, RobotModel
-from walker.robots.builder import ROOT_JOINT
-
 from walker.planning.geometry import signed_distance_inside, sole_corners
+from walker.robots.builder import ROOT_JOINT
 
 JOINT_NAMES = tuple(
     f"{side}_{joint}"
