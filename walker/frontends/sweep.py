@@ -379,21 +379,20 @@ def _flatten(table: dict[str, Any], prefix: str = "") -> dict[str, Any]:
 
 # ------------------------------------------------------------------------- workers
 
-_ROBOT: Any = None
-_MODEL_PATH: str | None = None
+_ROBOTS: dict[tuple[str | None, str | None], Any] = {}
 
 
-def _robot(model: str | None) -> Any:
-    """The worker's model, compiled once per process."""
-    global _ROBOT, _MODEL_PATH
-    if _ROBOT is None or model != _MODEL_PATH:
+def _robot(model: str | None, name: str | None = None) -> Any:
+    """The worker's robot (``name``, default the HRP-2L), compiled once per process."""
+    key = (model, name)
+    if key not in _ROBOTS:
         from walker.model import RobotModel
 
-        _ROBOT, _MODEL_PATH = RobotModel(model), model
-    return _ROBOT
+        _ROBOTS[key] = RobotModel(model, robot=name)
+    return _ROBOTS[key]
 
 
-def _init_worker(model: str | None, sweep_alive: Connection) -> None:
+def _init_worker(model: str | None, sweep_alive: Connection, robot: str | None = None) -> None:
     """Pool initializer: how a worker takes signals, and its model.
 
     An idle worker ignores SIGINT (Ctrl-C reaches the whole process group; the sweep
@@ -402,6 +401,7 @@ def _init_worker(model: str | None, sweep_alive: Connection) -> None:
 
     Args:
         model: The MJCF scene to compile once for the process.
+        robot: The robot of ``--robot`` (its model is built once too).
         sweep_alive: The read end of a pipe whose only write end the sweep process
             holds: it reads end-of-file once the sweep is gone, however it went (even
             SIGKILL), and the worker then stops itself (:func:`_watch_sweep`).
@@ -409,7 +409,7 @@ def _init_worker(model: str | None, sweep_alive: Connection) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, _exit_on_sigterm)
     threading.Thread(target=_watch_sweep, args=(sweep_alive,), daemon=True).start()
-    _robot(model)
+    _robot(model, robot)
 
 
 def _exit_on_sigterm(signum: int, frame: FrameType | None) -> None:
@@ -440,6 +440,7 @@ def _watch_sweep(sweep_alive: Connection) -> None:
 def run_case(task: dict[str, Any]) -> dict[str, Any]:
     """Run one case; any exception becomes the row's ``error`` (the sweep goes on)."""
     from walker.frontends.run import run_scenario
+    from walker.retarget import scenario_for_robot
     from walker.scenario import parse_scenario
 
     start = time.perf_counter()
@@ -447,9 +448,9 @@ def run_case(task: dict[str, Any]) -> dict[str, Any]:
     log = task["log"]
     tmp = None
     try:
-        robot = _robot(task["model"])
-        scenario = parse_scenario(task["text"], f"{task['sweep']} case {task['index']}",
-                                  robot.body_names)  # fmt: skip
+        scenario = parse_scenario(task["text"], f"{task['sweep']} case {task['index']}")
+        robot = _robot(task["model"], task.get("robot") or scenario.robot)
+        scenario = scenario_for_robot(scenario, robot)
         if log is None:
             # In the sweep's own temporary directory, which it removes at the end: a
             # worker killed before it could remove its file leaves nothing behind.
@@ -495,8 +496,9 @@ def _run_process(
     methods = multiprocessing.get_all_start_methods()
     ctx = multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
     sweep_alive, alive_writer = ctx.Pipe(duplex=False)
+    robot = tasks[0].get("robot") if tasks else None
     pool = ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init_worker,
-                               initargs=(model, sweep_alive))  # fmt: skip
+                               initargs=(model, sweep_alive, robot))  # fmt: skip
     pending: set[Future] = set()
     try:
         pending = {pool.submit(run_case, t) for t in tasks}
@@ -792,6 +794,7 @@ def run_sweep(
     limit: int | None = None,
     model: str | None = None,
     progress: bool = True,
+    robot: str | None = None,
 ) -> tuple[int, dict[str, Any]]:
     """Run a sweep's pending cases, then write the Parquet table, summary and figure.
 
@@ -811,9 +814,12 @@ def run_sweep(
     journal = out / "rows.jsonl"
     meta_path = out / "sweep.json"
     meta = {"sweep": sweep.path, "name": sweep.name, "cases": len(sweep.cases),
-            "digest": sweep.digest}  # fmt: skip
+            "digest": sweep.digest, "robot": robot}  # fmt: skip
     if resume and meta_path.exists():
         old = json.loads(meta_path.read_text())
+        if old.get("robot") != robot:
+            raise WalkerError(f"{out}: holds the rows of --robot {old.get('robot')}; "
+                              "use another --out or the same --robot")  # fmt: skip
         if old.get("digest") != sweep.digest:
             raise WalkerError(f"{out}: holds the rows of another sweep ({old.get('sweep')}); "
                               "use another --out or drop --resume")  # fmt: skip
@@ -828,7 +834,7 @@ def run_sweep(
         todo = todo[:limit]
     tasks = [
         {"index": c.index, "seed": c.seed, "params": c.params, "text": c.text,
-         "sweep": sweep.path, "model": model,
+         "sweep": sweep.path, "model": model, "robot": robot,
          "log": str(out / "logs" / f"case-{c.index:04d}.mcap") if logs else None}
         for c in todo
     ]  # fmt: skip
@@ -952,7 +958,7 @@ def main_sweep(args: argparse.Namespace) -> int:
     code, summary = run_sweep(
         sweep, out, workers=args.workers, backend=args.backend, address=args.address,
         resume=args.resume, logs=args.logs, limit=args.limit, model=args.model,
-        progress=True,
+        progress=True, robot=args.robot,
     )  # fmt: skip
     if args.json:
         json.dump(summary, sys.stdout, allow_nan=False)
