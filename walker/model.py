@@ -16,6 +16,7 @@ import os
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -289,6 +290,13 @@ class RobotModel:
                 if name and included.is_file():
                     texts.append(included.read_bytes())
         return b"".join(texts)
+
+    def stabilizer_gains(self, **overrides: Any) -> Any:
+        """walker's stabilizer gains with this robot's ``walk.stabilizer`` on top, then
+        ``overrides`` (a :class:`~walker.control.stabilizer.StabilizerGains`)."""
+        from walker.control.stabilizer import StabilizerGains
+
+        return StabilizerGains(**{**self.description.stabilizer, **overrides})
 
     def sensor_data(self, data: mujoco.MjData, name: str) -> np.ndarray:
         """A copy of one sensor's output."""

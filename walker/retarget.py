@@ -15,13 +15,16 @@ step and "a hard push" a hard push:
   velocity), the pelvis push given to the other robot's pelvis.
 
 Timing, expectations and everything else stay as written. A scenario that names its
-robot (``robot = "g1"``) and runs on it is not changed.
+robot (``robot = "g1"``) and runs on it is not changed, but for the robot's own
+stabilizer gains (its description's ``walk.stabilizer``), which every run takes where
+the scenario's ``[stabilizer]`` table is silent.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import os
+import tomllib
 
 from walker.control.simulation import robot_step_limits
 from walker.errors import ScenarioError
@@ -81,6 +84,7 @@ def scenario_for_robot(scenario: Scenario, robot: RobotModel) -> Scenario:
     Raises:
         ScenarioError: A push names a body that the robot lacks.
     """
+    scenario = _with_robot_gains(scenario, robot)
     if scenario.robot == robot.name:
         _check_bodies(scenario, robot)
         return scenario
@@ -111,6 +115,19 @@ def scenario_for_robot(scenario: Scenario, robot: RobotModel) -> Scenario:
     )
     _check_bodies(out, robot)
     return out
+
+
+def _with_robot_gains(scenario: Scenario, robot: RobotModel) -> Scenario:
+    """The robot's own stabilizer gains (``walk.stabilizer`` of its description) where
+    the scenario's ``[stabilizer]`` table leaves them to the default."""
+    if not robot.description.stabilizer:
+        return scenario
+    try:
+        table = tomllib.loads(scenario.text).get("stabilizer", {}) if scenario.text else {}
+    except tomllib.TOMLDecodeError:
+        table = {}
+    written = {key: getattr(scenario.stabilizer, key) for key in table}
+    return dataclasses.replace(scenario, stabilizer=robot.stabilizer_gains(**written))
 
 
 def _check_bodies(scenario: Scenario, robot: RobotModel) -> None:

@@ -281,7 +281,8 @@ class HRP2LWalkEnv(MujocoEnv, utils.EzPickle):
     ## Episode End
 
     ### Termination
-    The robot falls (pelvis below 0.45 m or tilted more than 40 deg), the physics
+    The robot falls (pelvis below its description's fall height, 0.45 m for the
+    HRP-2L, or tilted more than 40 deg), the physics
     diverges (NaN), or MuJoCo raises a warning. ``info["fall_reason"]`` says which.
     A fall never raises.
 
@@ -306,7 +307,8 @@ class HRP2LWalkEnv(MujocoEnv, utils.EzPickle):
     | `log_path`             | `None`      | existing directory: each episode is logged   |
     |                        |             | to `episode_NNNN.mcap` there (give each env  |
     |                        |             | of a vector env its own directory)           |
-    | `xml_file`             | `None`      | MJCF scene; `None`: `models/hrp2l/scene.xml` |
+    | `robot`                | `"hrp2l"`   | a robot of `models/` (`hrp2l`, `talos`, `g1`) |
+    | `xml_file`             | `None`      | MJCF scene instead of the robot's own model  |
     | `render_mode`          | `None`      | `"human"`, `"rgb_array"`, `"depth_array"`    |
     | `width`, `height`      | `480`       | rendered frame size (pixels)                 |
     | `camera_name`, `camera_id`, `default_camera_config` | | as in MujocoEnv    |
@@ -333,6 +335,7 @@ class HRP2LWalkEnv(MujocoEnv, utils.EzPickle):
         reset_noise_scale: float = 0.0,
         log_path: str | Path | None = None,
         xml_file: str | Path | None = None,
+        robot: str = "hrp2l",
         render_mode: str | None = None,
         width: int = DEFAULT_SIZE,
         height: int = DEFAULT_SIZE,
@@ -354,6 +357,7 @@ class HRP2LWalkEnv(MujocoEnv, utils.EzPickle):
             reset_noise_scale=reset_noise_scale,
             log_path=log_path,
             xml_file=xml_file,
+            robot=robot,
             render_mode=render_mode,
             width=width,
             height=height,
@@ -392,11 +396,11 @@ class HRP2LWalkEnv(MujocoEnv, utils.EzPickle):
         if self._log_dir is not None and not self._log_dir.is_dir():
             raise LogError(f"{self._log_dir}: log_path must be an existing directory")
 
-        self.robot = RobotModel(xml_file)
+        self.robot = RobotModel(xml_file, robot=robot)
         self.sim = WalkingSimulation(
             self.robot,
             WalkConfig(),
-            StabilizerGains(enabled=bool(stabilizer)),
+            self.robot.stabilizer_gains(enabled=bool(stabilizer)),
         )
         self._stabilizer = bool(stabilizer)
         control_dt_s = self.sim.control_dt_s
