@@ -44,7 +44,6 @@ from gymnasium.envs.mujoco.mujoco_env import DEFAULT_SIZE
 from walker.control.episode import Episode
 from walker.control.records import EndReason
 from walker.control.simulation import WalkingSimulation
-from walker.control.stabilizer import StabilizerGains
 from walker.errors import ActionError, ConfigError, LogError
 from walker.logs.episode_log import EpisodeLog
 from walker.model import COM_SENSOR, GYRO_SENSOR, SIDES, RobotModel
