@@ -4,12 +4,12 @@ VENV := .venv
 BIN := $(VENV)/bin
 SCENARIO ?= scenarios/forward.toml
 
-.PHONY: run test lint soak bench clean baselines mutate
+.PHONY: run test test-robots lint soak bench clean baselines mutate
 
 $(BIN)/walker: pyproject.toml
 	test -d $(VENV) || $(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
-	$(BIN)/pip install --quiet -e '.[test]'
+	$(BIN)/pip install --quiet -e '.[test,robots]'
 	touch $(BIN)/walker
 
 run: $(BIN)/walker
@@ -22,6 +22,10 @@ lint: $(BIN)/walker
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
 
+# Every short scenario on Talos and G1 too (the default suite runs four on each).
+test-robots: $(BIN)/walker
+	MUJOCO_GL=egl $(BIN)/python -m pytest -q -m robots
+
 soak: $(BIN)/walker
 	$(BIN)/python -m pytest -q -m soak
 
@@ -31,10 +35,10 @@ bench: $(BIN)/walker
 clean:
 	rm -rf $(VENV) build *.egg-info
 
-# Rerun every scenario, stabilizer on and off, and rewrite tests/baselines/baselines.json
-# (about a minute); review `git diff` and commit it.
+# Rerun every scenario on every robot, stabilizer on and off, and rewrite
+# tests/baselines/baselines*.json (a few minutes); review `git diff` and commit it.
 baselines: $(BIN)/walker
-	MUJOCO_GL=egl $(BIN)/python -m tests.baselines --update
+	MUJOCO_GL=egl $(BIN)/python -m tests.baselines --update --robot all
 
 # Targeted single-line mutations of the controller (tests/mutations.py), each against a
 # focused test selection in a temporary copy of the tree; prints the kill ratio. Not CI.

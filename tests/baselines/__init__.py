@@ -1,7 +1,9 @@
 """Baseline figures of every shipped scenario, closed and open loop, and their tolerances.
 
 ``baselines.json`` (next to this file) holds, per scenario and per stabilizer setting
-(``"on"``, ``"off"``), the figures of :data:`FIGURES`. ``make baselines``
+(``"on"``, ``"off"``), the figures of :data:`FIGURES` for the HRP-2L;
+``baselines_<robot>.json`` the same for each other robot (the scenarios mapped onto it,
+:mod:`walker.retarget`). ``make baselines``
 (``python -m tests.baselines --update``) reruns every scenario and rewrites the file, so
 that ``git diff`` shows what a change did to the physics; ``tests/sim/test_baselines.py``
 checks each figure of a fresh run against it with :func:`compare`.
@@ -48,6 +50,11 @@ LONG = ("stroll",)
 """Scenarios too long for the default test run (their checks are marked soak)."""
 SHORT = [name for name in ALL if name not in LONG]
 SETTINGS = {"on": True, "off": False}
+ROBOTS = ("hrp2l", "talos", "g1")
+OTHER_ROBOTS = ROBOTS[1:]
+ROBOT_DEFAULT_SET = ("forward", "turn", "joystick", "push_swing_side")
+"""What the default suite runs on every robot besides the HRP-2L; ``make test-robots``
+runs every scenario on every robot."""
 
 ERRORS = ("zmp_error_rms_mm", "zmp_error_max_mm", "ft_zmp_rms_mm")
 MARGINS = ("zmp_margin_min_mm",)
@@ -62,7 +69,8 @@ DISTANCE_SLACK_M = 0.005
 HEADING_RATIO = 0.05
 HEADING_SLACK_DEG = 3.0
 
-_RUNS: dict[tuple[str, bool], tuple[RunResult, dict[str, Any]]] = {}
+_RUNS: dict[tuple[str, str, bool], tuple[RunResult, dict[str, Any]]] = {}
+_ROBOT_MODELS: dict[str, RobotModel] = {}
 _LOG_DIR: tempfile.TemporaryDirectory[str] | None = None
 
 
@@ -89,28 +97,55 @@ def figures_of(result: RunResult) -> dict[str, Any]:
     return out
 
 
-def run(name: str, stabilizer: bool, robot: RobotModel | None = None) -> tuple[RunResult, dict]:
-    """Run a scenario once per process (cached) and return its result and figures."""
+def baselines_path(robot_name: str = "hrp2l") -> Path:
+    """The baselines file of a robot."""
+    if robot_name == "hrp2l":
+        return BASELINES
+    return BASELINES.with_name(f"baselines_{robot_name}.json")
+
+
+def robot_model(robot_name: str) -> RobotModel:
+    """A robot's model, built once per process."""
+    if robot_name not in _ROBOT_MODELS:
+        from walker.model import RobotModel
+
+        _ROBOT_MODELS[robot_name] = RobotModel(robot=robot_name)
+    return _ROBOT_MODELS[robot_name]
+
+
+def run(
+    name: str, stabilizer: bool, robot: RobotModel | None = None, robot_name: str = "hrp2l"
+) -> tuple[RunResult, dict]:
+    """Run a scenario once per process (cached) and return its result and figures.
+
+    Args:
+        name: The scenario.
+        stabilizer: Closed or open loop.
+        robot: The HRP-2L's model when the caller has one (the session fixture).
+        robot_name: The robot; the scenario is mapped onto it.
+    """
     global _LOG_DIR
-    key = (name, stabilizer)
+    key = (robot_name, name, stabilizer)
     if key not in _RUNS:
         from walker.frontends.run import run_scenario
-        from walker.model import RobotModel
+        from walker.retarget import scenario_for_robot
         from walker.scenario import load_scenario
 
-        robot = robot if robot is not None else RobotModel()
+        if robot is None or robot.name != robot_name:
+            robot = robot_model(robot_name)
         if _LOG_DIR is None:
             _LOG_DIR = tempfile.TemporaryDirectory(prefix="walker-baselines-")
-        scenario = load_scenario(SCENARIOS / f"{name}.toml", robot.body_names)
-        log = Path(_LOG_DIR.name) / f"{name}-{'on' if stabilizer else 'off'}.mcap"
+        scenario = scenario_for_robot(load_scenario(SCENARIOS / f"{name}.toml"), robot)
+        setting = "on" if stabilizer else "off"
+        log = Path(_LOG_DIR.name) / f"{robot_name}-{name}-{setting}.mcap"
         result = run_scenario(scenario, robot=robot, log_path=log, stabilizer=stabilizer)
         _RUNS[key] = (result, figures_of(result))
     return _RUNS[key]
 
 
-def load() -> dict[str, dict[str, dict[str, Any]]]:
+def load(robot_name: str = "hrp2l") -> dict[str, dict[str, dict[str, Any]]]:
     """The committed baselines: ``{scenario: {"on"|"off": {figure: value}}}`` (NaN for null)."""
-    data = json.loads(BASELINES.read_text())
+    data = json.loads(baselines_path(robot_name).read_text())
     return {
         name: {
             setting: {k: (math.nan if v is None else v) for k, v in figs.items()}
@@ -127,7 +162,7 @@ def _json_value(v: Any) -> Any:
     return v
 
 
-def save(baselines: dict[str, dict[str, dict[str, Any]]]) -> None:
+def save(baselines: dict[str, dict[str, dict[str, Any]]], robot_name: str = "hrp2l") -> None:
     """Write the baselines file (sorted keys, values rounded to 0.001, NaN as null)."""
     out: dict[str, Any] = {"_note": "Rewritten by `make baselines`; checked by test_baselines.py."}
     for name in sorted(baselines):
@@ -135,7 +170,7 @@ def save(baselines: dict[str, dict[str, dict[str, Any]]]) -> None:
             setting: {k: _json_value(baselines[name][setting][k]) for k in FIGURES}
             for setting in sorted(baselines[name])
         }
-    BASELINES.write_text(json.dumps(out, indent=2) + "\n")
+    baselines_path(robot_name).write_text(json.dumps(out, indent=2) + "\n")
 
 
 def compare(figures: dict[str, Any], base: dict[str, Any]) -> list[str]:

@@ -105,7 +105,8 @@ def report_metrics(log: WalkerLog) -> dict[str, Any]:
         :meth:`walker.metrics.RunMetrics.as_dict` (NaN as ``None``) plus ``fell`` (an
         event of kind ``"fall"`` exists), ``end_reason`` (detail of the last ``"end"``
         event, or ``None``), ``scenario`` (its name), ``passed`` (``None`` without a
-        scenario), ``expectations`` (see :class:`ScenarioCheck`) and ``log`` (the path).
+        scenario), ``expectations`` (see :class:`ScenarioCheck`), ``log`` (the path) and
+        ``robot`` (the robot's name, from the metadata).
 
     Raises:
         LogError: The metadata lacks a valid ``sole_size_m``.
@@ -121,6 +122,8 @@ def report_metrics(log: WalkerLog) -> dict[str, Any]:
     result["passed"] = check.passed
     result["expectations"] = list(check.expectations)
     result["log"] = str(log.path)
+    # Logs written before robots had names are the HRP-2L's.
+    result["robot"] = log.metadata.get("robot", "hrp2l")
     return result
 
 

@@ -160,6 +160,7 @@ class EpisodeLog:
             "scenario": scenario_text,
             "version": walker.__version__,
             "model_sha256": robot.sha256,
+            "robot": robot.name,
             "sole_size_m": json.dumps(list(robot.sole_size_m)),
             "wall_clock_start": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
             "wall_clock_start_unix_ns": str(time.time_ns()),

@@ -152,7 +152,7 @@ def robot_entities(geoms: Iterable[Mapping[str, Any]], t: float = 0.0) -> list[S
             ``size`` as MuJoCo gives it (half-sizes for a box or an ellipsoid; radius for
             a sphere; radius and half-length for a capsule or a cylinder), ``pos`` (m)
             and ``quat_wxyz`` in the body frame, and ``rgba`` (0-1). Other types (plane,
-            mesh, ...) are skipped.
+            ...) are skipped; :func:`robot_geoms` gives a mesh as its bounding box.
         t: Simulation time that stamps them, s.
 
     Returns:
@@ -359,14 +359,26 @@ def robot_geoms(robot: RobotModel) -> list[dict[str, Any]]:
         if int(m.geom_bodyid[g]) in bodies and m.geom_type[g] != mujoco.mjtGeom.mjGEOM_PLANE
     ]
     visual = [g for g in geoms if int(m.geom_group[g]) == VISUAL_GROUP]
-    return [
-        {
-            "body_name": m.body(int(m.geom_bodyid[g])).name,
-            "type": mujoco.mjtGeom(int(m.geom_type[g])).name.removeprefix("mjGEOM_").lower(),
-            "size": m.geom_size[g].tolist(),
-            "pos": m.geom_pos[g].tolist(),
-            "quat_wxyz": m.geom_quat[g].tolist(),
-            "rgba": m.geom_rgba[g].tolist(),
-        }
-        for g in visual or geoms
-    ]
+    return [_geom_record(m, g) for g in visual or geoms]
+
+
+def _geom_record(m: Any, g: int) -> dict[str, Any]:
+    """One geom as a record; a mesh (a URDF robot's links) as its bounding box."""
+    import mujoco
+
+    kind = mujoco.mjtGeom(int(m.geom_type[g])).name.removeprefix("mjGEOM_").lower()
+    size, pos = m.geom_size[g].tolist(), m.geom_pos[g].tolist()
+    if kind == "mesh":
+        center, half = m.geom_aabb[g][:3], m.geom_aabb[g][3:]
+        R = np.zeros(9)
+        mujoco.mju_quat2Mat(R, m.geom_quat[g])
+        kind, size = "box", half.tolist()
+        pos = (m.geom_pos[g] + R.reshape(3, 3) @ center).tolist()
+    return {
+        "body_name": m.body(int(m.geom_bodyid[g])).name,
+        "type": kind,
+        "size": size,
+        "pos": pos,
+        "quat_wxyz": m.geom_quat[g].tolist(),
+        "rgba": m.geom_rgba[g].tolist(),
+    }

@@ -143,11 +143,15 @@ def load_spec(description: RobotDescription) -> mujoco.MjSpec:
         # parser would fuse the base link (fixed to the world) away before the builder
         # gives it its free joint: fusing waits for the compile.
         text = urdf.read_text(encoding="utf-8").replace("package://", f"{root}/")
-        text = re.sub(
-            r"(<robot\b[^>]*>)", r'\1<mujoco><compiler fusestatic="false"/></mujoco>', text, count=1
-        )
+        # The visual meshes are kept (MuJoCo's URDF default drops them) and the URDF's
+        # collision geoms go: the sole boxes are the robot's only contacts.
+        mujoco_block = '<mujoco><compiler fusestatic="false" discardvisual="false"/></mujoco>'
+        text = re.sub(r"(<robot\b[^>]*>)", r"\1" + mujoco_block, text, count=1)
         spec = mujoco.MjSpec.from_string(text)
         spec.compiler.fusestatic = True
+        for geom in list(spec.geoms):
+            if geom.contype or geom.conaffinity:  # a URDF <collision>
+                spec.delete(geom)
         return spec
     except ValueError as exc:
         if source.mjcf is not None:
