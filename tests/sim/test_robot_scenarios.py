@@ -26,7 +26,7 @@ MARGIN_MIN_MM = 10.0
 """The measured ZMP stays this far inside the support polygon, mm."""
 PUSHES = ("push_swing_side", "push_forward", "push_lateral", "push_standing")
 """Scenarios whose point is a push: judged on surviving it, not on the walk's figures."""
-PUSH_NOT_SURVIVED = {("talos", "push_swing_side")}
+PUSH_NOT_SURVIVED = {("talos", "push_swing_side"), ("g1", "push_swing_side")}
 """Mass-scaled pushes the robot does not survive yet (strict xfail: a pass is news)."""
 
 

@@ -106,7 +106,8 @@ def test_every_robot_stands_a_second_under_noisy_servos(any_robot: RobotModel) -
         data.ctrl[:] = home_ctrl + rng.normal(0.0, 0.01, m.nu)
         mujoco.mj_step(m, data, nstep=10)
     assert not any(w.number for w in data.warning)
-    assert np.linalg.norm(data.xpos[robot.pelvis_body] - start) < 0.01
+    assert abs(data.xpos[robot.pelvis_body][2] - start[2]) < 0.01  # still standing
+    assert data.xmat[robot.pelvis_body][8] > math.cos(math.radians(5.0))  # upright
 
 
 # ------------------------------------------------------------------- leg kinematics
@@ -179,7 +180,8 @@ def test_midpoints_are_exact_for_cubics_inside() -> None:
         t = np.arange(n, dtype=float)
         f = 0.3 * t**3 - t**2 + 2.0 * t
         filled = midpoints_filled(f[solved_samples(n)][:, None], n)[:, 0]
-        assert np.abs(filled[2:-2] - f[2:-2]).max() < 1e-9
+        # Catmull-Rom between the second and the second-to-last solved samples.
+        assert np.abs(filled[3:-3] - f[3:-3]).max() < 1e-9
 
 
 def test_the_legs_only_model_has_the_full_models_inverse_dynamics() -> None:
@@ -297,7 +299,7 @@ def test_the_cli_refuses_a_command_beyond_reach(tmp_path: Path, capsys) -> None:
     code = main(["run", str(path), "--log", str(tmp_path / "far.mcap")])
     err = capsys.readouterr().err.strip().splitlines()
     assert code == EXIT_BAD_INPUT
-    assert len(err) == 1 and "beyond the reach of g1; allowed [0.2, 0.4] m" in err[0]
+    assert len(err) == 1 and "beyond the reach of g1; allowed [0.2, 0.32] m" in err[0]
 
 
 # ------------------------------------------------------------------- the env

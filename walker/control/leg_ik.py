@@ -328,6 +328,10 @@ class NumericLegIk:
         self.iterations_used = 0
         self.samples_solved = 0
 
+    def reset(self) -> None:
+        """No warm start: the next call starts from the bent-knee guess."""
+        self._last = None
+
     def advance(self, samples: int) -> None:
         """The next horizon starts ``samples`` later: drop them from the warm start."""
         if self._last is not None and 0 < samples < self._last.shape[0]:

@@ -141,6 +141,14 @@ class MultibodyZmp:
             for k, side in enumerate(SIDES)
         }
 
+    def reset(self) -> None:
+        """Forget the numeric IK's warm starts: a new episode plans as the first did
+        (the same seed, the same result)."""
+        self._horizon_start_s = None
+        if self.numeric_ik is not None:
+            for ik in self.numeric_ik.values():
+                ik.reset()
+
     def set_com_height(self, com_height_m: float) -> None:
         """Walk with the CoM at ``com_height_m``: the pelvis moves by the difference from
         ``home`` (the CoM-in-pelvis offset is kept)."""

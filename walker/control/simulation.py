@@ -200,6 +200,7 @@ class WalkingSimulation:
         for w in self.data.warning:
             w.number = 0
         self.ik.reset(self.data.qpos)
+        self.multibody.reset()
         self.stabilizer.reset()
         self.swing_correction.reset()
         self.step_adjustment.reset()
