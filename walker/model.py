@@ -11,6 +11,7 @@ the addresses, which are looked up by name once.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import hashlib
 import os
 import xml.etree.ElementTree as ET
@@ -37,6 +38,7 @@ from walker.robots.builder import (
     SOLE_GEOM,
     SOLE_SITE,
     TORQUE_SENSOR,
+    build_legs_model,
     build_model,
 )
 from walker.robots.description import ModelSource, RobotDescription
@@ -190,10 +192,15 @@ class RobotModel:
             if not scene.is_file():
                 raise ModelError(f"{scene}: model file not found")
             description = dataclasses.replace(description, source=ModelSource(mjcf=scene.resolve()))
+        self._setup(description, Path(path) if path is not None else description.path,
+                    build_model(description))  # fmt: skip
+
+    def _setup(self, description: RobotDescription, path: Path, model: mujoco.MjModel) -> None:
+        """Look up every address on a built model."""
         self.description = description
         self.name = description.name
-        self.path = Path(path) if path is not None else description.path
-        self.model = build_model(description)
+        self.path = path
+        self.model = model
         m = self.model
         self.joint_names: tuple[str, ...] = description.joint_names
         self.pelvis_name = description.pelvis_body
@@ -272,6 +279,30 @@ class RobotModel:
                 self.joint_names.index(description.leg_joints[s][5]))
             for s in SIDES
         }  # fmt: skip
+
+    @functools.cached_property
+    def legs(self) -> RobotModel:
+        """The robot with its upper body welded at home: the free joint and the legs.
+
+        The loop's IK, its torque feedforward and the horizon's inverse dynamics run on
+        it (the same masses; half the degrees of freedom of Talos or G1). A robot with
+        no joint outside its legs is its own.
+        """
+        if not self.upper_joint_names:
+            return self
+        view = RobotModel.__new__(RobotModel)
+        view._setup(self.description, self.path, build_legs_model(self.description))
+        return view
+
+    def legs_qpos(self, qpos: np.ndarray) -> np.ndarray:
+        """A configuration of this model in the layout of :attr:`legs`."""
+        legs = self.legs
+        if legs is self:
+            return np.asarray(qpos, dtype=float).copy()
+        out = legs.model.qpos0.copy()
+        out[legs.root_qpos : legs.root_qpos + 7] = qpos[self.root_qpos : self.root_qpos + 7]
+        out[legs.joint_qpos] = qpos[self.joint_qpos]
+        return out
 
     def _model_text(self) -> bytes:
         """The description and the source files: what the model was built from."""

@@ -162,13 +162,16 @@ class WalkingSimulation:
         self.height_change_m = self.multibody.pelvis_height_m - home_pelvis_height_m
         if abs(self.height_change_m) < 1e-9:
             self.height_change_m = 0.0
-        self.ik = LoopIk(robot, iterations=self.loop.ik_iterations)
+        # The IK and the feedforward run on the robot with its upper body welded at
+        # home (its own model where it has no other joints): the upper body's servos
+        # hold it there, so the legs-only model moves as the robot does.
+        self.ik = LoopIk(robot.legs, iterations=self.loop.ik_iterations)
         self.stabilizer = Stabilizer(gains, self.walk.omega)
         self.step_adjustment = InStepAdjustment(self.stabilizer, self.limits, self.walk.dt_s)
         self.swing_correction = SwingSoleCorrection(
             robot, self.loop.swing_correction_s, gains.ankle_reach_m
         )
-        self.feedforward = TorqueFeedforward(robot) if self.loop.torque_feedforward else None
+        self.feedforward = TorqueFeedforward(robot.legs) if self.loop.torque_feedforward else None
         self.weight_n = robot.total_mass_kg * float(-self.model.opt.gravity[2])
         self.joint_residual = np.zeros(len(robot.joint_names))
         # Indices of the ankle joints in the leg joints, where the stabilizer's offsets go.
@@ -199,7 +202,7 @@ class WalkingSimulation:
         self.data.time = 0.0
         for w in self.data.warning:
             w.number = 0
-        self.ik.reset(self.data.qpos)
+        self.ik.reset(self.robot.legs_qpos(self.data.qpos))
         self.multibody.reset()
         self.stabilizer.reset()
         self.swing_correction.reset()
@@ -224,10 +227,10 @@ class WalkingSimulation:
         self._sensed: _Sensed | None = None
         self._restart_reference = False
         self._qpos_hist: list[np.ndarray] = []
-        self._qvel_prev = np.zeros(self.model.nv)
+        self._qvel_prev = np.zeros(self.robot.legs.model.nv)
         self._polygon_key: tuple[tuple[float, float, float], ...] | None = None
         self._polygon = np.zeros((0, 2))
-        self._qacc_zero = np.zeros(self.model.nv)
+        self._qacc_zero = np.zeros(self.robot.legs.model.nv)
         self._com_ref_vel = np.zeros(3)
         self._last_dcm_error = np.zeros(2)
         self.last_measurement: ZmpMeasurement | None = None
@@ -428,19 +431,20 @@ class WalkingSimulation:
         again (the same numbers: the same two configurations).
         """
         model, robot, dt = self.model, self.robot, self.walk.dt_s
-        qpos_ref = self.ik.configuration.q.copy()
+        legs = robot.legs
+        qpos_ref = self.ik.configuration.q.copy()  # in the legs-only model's layout
         hist = self._qpos_hist
         hist.append(qpos_ref)
         if len(hist) > 3:
             hist.pop(0)
-        qvel_ref = np.zeros(model.nv)
+        qvel_ref = np.zeros(legs.model.nv)
         qacc_ref = self._qacc_zero
         if len(hist) >= 2:
-            mujoco.mj_differentiatePos(model, qvel_ref, dt, hist[-2], hist[-1])
+            mujoco.mj_differentiatePos(legs.model, qvel_ref, dt, hist[-2], hist[-1])
         if len(hist) == 3:
             qacc_ref = (qvel_ref - self._qvel_prev) / dt
         self._qvel_prev = qvel_ref
-        servo_target = q_ref + self.velocity_lead_s * qvel_ref[robot.joint_dof]
+        servo_target = q_ref + self.velocity_lead_s * qvel_ref[legs.joint_dof]
         if self.feedforward is not None:
             weights_ahead = support_weights(
                 self.planner.pattern, k + self.loop.reference_lead_samples

@@ -488,20 +488,33 @@ _LEGS_CACHE: dict[str, mujoco.MjModel] = {}
 
 def build_legs_model(description: RobotDescription) -> mujoco.MjModel:
     """The model with the upper body welded at its home angles: the free joint and the
-    twelve leg joints only, for the horizon's inverse dynamics (the same masses and
-    inertias; a held upper body does not move). A fresh copy each call.
+    twelve leg joints only (the same masses and inertias; a held upper body does not
+    move), with walker's sites and sensors and the full model's ``home`` keyframe. The
+    horizon's inverse dynamics, the loop's IK and its torque feedforward run on it. A
+    fresh copy each call.
     """
     key = _cache_key(description)
     if key not in _LEGS_CACHE:
+        full = _built(description)
         spec = load_spec(description)
         _check_names(description, spec)
         _add_robot_elements(description, spec)
+        _add_scene(spec)
         _weld_upper_body(description, spec)
-        for sensor in list(spec.sensors):
-            spec.delete(sensor)
         for key_ in list(spec.keys):
             spec.delete(key_)
         try:
+            legs = spec.compile()
+            home = full.key(HOME_KEY)
+            qpos = legs.qpos0.copy()
+            for j in range(legs.njnt):
+                joint = full.joint(legs.joint(j).name)
+                width = 7 if legs.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE else 1
+                start, source = int(legs.jnt_qposadr[j]), int(full.jnt_qposadr[joint.id])
+                qpos[start : start + width] = home.qpos[source : source + width]
+            ctrl = [qpos[legs.jnt_qposadr[legs.actuator_trnid[i, 0]]] for i in range(legs.nu)]
+            act = ctrl if legs.na == legs.nu else []
+            spec.add_key(name=HOME_KEY, qpos=qpos.tolist(), ctrl=ctrl, act=act)
             _LEGS_CACHE[key] = spec.compile()
         except ValueError as exc:
             message = " ".join(str(exc).split())
