@@ -25,11 +25,11 @@ class WalkerError(Exception):
     exit_code = EXIT_BAD_INPUT
 
 
-class ScenarioError(WalkerError):
-    """A scenario file is missing, malformed or holds an invalid value.
+class FileKeyError(WalkerError):
+    """A TOML file of walker's (a scenario, a robot description) at one dotted key.
 
     Args:
-        path: The scenario file.
+        path: The file.
         key: The dotted key at fault (``"walk.single_support_s"``), or ``None``
             when the whole file is at fault.
         message: What is wrong and what is allowed.
@@ -43,22 +43,13 @@ class ScenarioError(WalkerError):
         super().__init__(f"{where}: {message}")
 
 
-class DescriptionError(WalkerError):
+class ScenarioError(FileKeyError):
+    """A scenario file is missing, malformed or holds an invalid value."""
+
+
+class DescriptionError(FileKeyError):
     """A robot description (``models/<name>/robot.toml``) is missing or invalid, or
-    names something its model lacks.
-
-    Args:
-        path: The description file.
-        key: The dotted key at fault (``"legs.left"``), or ``None`` for the whole file.
-        message: What is wrong and what is allowed.
-    """
-
-    def __init__(self, path: str, key: str | None, message: str) -> None:
-        self.path = str(path)
-        self.key = key
-        self.message = message
-        where = f"{self.path}: {key}" if key else self.path
-        super().__init__(f"{where}: {message}")
+    names something its model lacks."""
 
 
 class WalkParameterError(WalkerError, ValueError):
