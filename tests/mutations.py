@@ -130,14 +130,14 @@ MUTATIONS = (
     ),
     Mutation(
         "in_step_offset_sign", "walker/control/step_adjustment.py",
-        "target = offset_footstep(support_foot, step.step, offset, self.limits).step",
-        "target = offset_footstep(support_foot, step.step, -offset, self.limits).step",
+        "target = offset_footstep(support_foot, step.step, offset, inputs.limits).step",
+        "target = offset_footstep(support_foot, step.step, -offset, inputs.limits).step",
         "push recovery moves the swing foot's landing against the DCM error",
     ),
     Mutation(
         "in_step_adjustment_off", SIM,
-        "self.step_adjustment.update(t, pattern, k, support, stance, dcm_error)",
-        "pass",
+        "self.push_recovery.update(",
+        "(lambda inputs: None)(",
         "push recovery inside the step never runs",
     ),
     Mutation(

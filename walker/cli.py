@@ -12,7 +12,9 @@ Subcommands:
 * ``walker sweep SWEEP``: run a grid or a random campaign of scenarios in parallel
   (a process pool or Ray) into one Parquet table and a summary;
 * ``walker drive [SCENARIO]``: walk the robot live in the MuJoCo viewer from the
-  keyboard or a gamepad, logged, and recorded as a scenario with ``--record``.
+  keyboard or a gamepad, logged, and recorded as a scenario with ``--record``;
+* ``walker components``: the installed stabilizers, pattern generators and push
+  recoveries (walker's own and those of other packages), and where each comes from.
 
 Exit codes: 0 passed, 1 an expectation failed, the robot fell or the physics diverged,
 2 bad input (one line ``walker: error: <message>`` on stderr; ``--debug`` adds the
@@ -115,8 +117,10 @@ def _cmd_run(args: argparse.Namespace) -> int:
     _import_mujoco()
     from walker.frontends.run import run_scenario
     from walker.retarget import load_scenario_on
+    from walker.scenario import with_components
 
     robot, scenario = load_scenario_on(args.scenario, args.robot, args.model)
+    scenario = with_components(scenario, stabilizer=args.stabilizer, generator=args.generator)
     result = run_scenario(
         scenario,
         robot=robot,
@@ -387,6 +391,23 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     return main_sweep(args)
 
 
+def _cmd_components(args: argparse.Namespace) -> int:
+    from walker.components.registry import REGISTRIES
+
+    listing = {
+        key: {name: registry.origin(name) for name in registry.names()}
+        for key, registry in REGISTRIES.items()
+    }
+    if args.json:
+        _print_json(listing)
+        return EXIT_OK
+    rows: list[tuple[str, ...]] = [("stage", "name", "from")]
+    for key, names in listing.items():
+        rows += [(key, name, origin) for name, origin in names.items()]
+    print(_table(rows))
+    return EXIT_OK
+
+
 # ------------------------------------------------------------------------------ main
 
 
@@ -417,6 +438,14 @@ def build_parser() -> argparse.ArgumentParser:
         "--log", metavar="PATH", help="MCAP log to write (default: logs/<scenario name>.mcap)"
     )
     run.add_argument("--no-stabilizer", action="store_true", help="run open loop")
+    run.add_argument(
+        "--stabilizer", metavar="KIND",
+        help="stabilizer to run instead of the scenario's [stabilizer] kind, with its default "
+        "parameters (walker components lists them)",
+    )  # fmt: skip
+    run.add_argument(
+        "--generator", metavar="NAME", help="pattern generator instead of the scenario's"
+    )
     run.add_argument("--model", metavar="XML", help=_MODEL_HELP)
     run.add_argument("--robot", metavar="NAME", help=_ROBOT_HELP)
     run.add_argument("--json", action="store_true", help="print one JSON object")
@@ -538,6 +567,15 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--robot", metavar="NAME", help=_ROBOT_HELP)
     sweep.add_argument("--json", action="store_true", help="print the summary as JSON")
     sweep.set_defaults(func=_cmd_sweep)
+
+    components = sub.add_parser(
+        "components", parents=[common], help="list the installed components",
+        description="List the stabilizers, pattern generators and push recoveries that a "
+        "scenario (or --stabilizer, --generator, a sweep axis) can name: walker's own, and "
+        "those other packages register through entry points.",
+    )  # fmt: skip
+    components.add_argument("--json", action="store_true", help="print one JSON object")
+    components.set_defaults(func=_cmd_components)
     return parser
 
 

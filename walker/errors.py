@@ -93,3 +93,8 @@ class LogError(WalkerError):
 
 class ActionError(WalkerError, ValueError):
     """The gymnasium environment received a NaN, infinite or misshaped action."""
+
+
+class UnknownComponentError(ConfigError):
+    """A component (stabilizer, pattern generator, push recovery) named in a scenario or
+    on the command line is not installed; the message lists the installed ones."""

@@ -126,7 +126,9 @@ def _with_robot_gains(scenario: Scenario, robot: RobotModel) -> Scenario:
         table = tomllib.loads(scenario.text).get("stabilizer", {}) if scenario.text else {}
     except tomllib.TOMLDecodeError:
         table = {}
-    written = {key: getattr(scenario.stabilizer, key) for key in table}
+    fields = {f.name for f in dataclasses.fields(scenario.stabilizer)}
+    written = {key: getattr(scenario.stabilizer, key) for key in table if key in fields}
+    written["kind_params"] = scenario.stabilizer.kind_params
     return dataclasses.replace(scenario, stabilizer=robot.stabilizer_gains(**written))
 
 

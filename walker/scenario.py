@@ -11,6 +11,15 @@ The dataclasses check their own values on construction and raise
 :class:`~walker.errors.ConfigError`; the parser adds the type checks that only make
 sense for TOML (an ``int`` is a number, a ``bool`` is not) and the file's key names.
 
+Components (:mod:`walker.components`) are chosen by name: ``[walk] generator`` and
+``[stabilizer] kind`` (and ``push_recovery``). walker's own stabilizer (``kind =
+"walker"``, the default) keeps its gains in ``[stabilizer]`` itself; another kind's
+parameters go in the table named after it, ``[stabilizer.<kind>]`` (a generator's in
+``[walk.<generator>]``), read into the component's ``Params`` and validated by it. The
+switches of the loop stay in ``[stabilizer]`` whatever the kind: ``enabled = false`` is
+the open loop, ``step_adjustment = false`` no push recovery, and ``ankle_reach_m``
+bounds the swing-sole correction and walker's push recovery.
+
 Example::
 
     scenario = load_scenario("scenarios/forward.toml")
@@ -29,9 +38,16 @@ from collections.abc import Collection, Mapping
 from dataclasses import dataclass
 from typing import Any, Literal
 
+from walker.components.registry import GENERATORS, STABILIZERS, Registry
 from walker.control.episode import Push
 from walker.control.stabilizer import StabilizerGains
-from walker.errors import FieldError, ScenarioError, WalkerError, WalkParameterError
+from walker.errors import (
+    FieldError,
+    ScenarioError,
+    UnknownComponentError,
+    WalkerError,
+    WalkParameterError,
+)
 from walker.planning.config import WalkConfig
 from walker.planning.footsteps import StepLimits, WalkParameters, check_finite, check_reach
 from walker.planning.validation import check_range, require
@@ -170,7 +186,8 @@ class Scenario:
         walk: Walk timing and geometry.
         commands: The joystick timeline, sorted by strictly increasing ``t_s``.
         pushes: External pushes.
-        stabilizer: Stabilizer switches and gain.
+        stabilizer: The stabilizer and push recovery (``kind``, ``push_recovery``),
+            walker's gains, and the chosen kind's own parameters (``kind_params``).
         expect: Pass/fail limits.
         text: The raw TOML the scenario was parsed from (logged with the run).
         path: Where it came from, for messages.
@@ -222,6 +239,36 @@ def with_overrides(scenario: Scenario, **fields: Any) -> Scenario:
     return dataclasses.replace(scenario, **fields)
 
 
+def with_components(
+    scenario: Scenario, *, stabilizer: str | None = None, generator: str | None = None
+) -> Scenario:
+    """A copy that runs other components (``walker run --stabilizer/--generator``).
+
+    A component chosen here takes its ``Params``' defaults (a scenario's own table is
+    read only for the component it names).
+
+    Args:
+        scenario: The scenario.
+        stabilizer: The stabilizer kind, or ``None`` to keep the scenario's.
+        generator: The pattern generator, or ``None`` to keep the scenario's.
+
+    Raises:
+        UnknownComponentError: A name is not installed (the message lists those that are).
+    """
+    gains, walk = scenario.stabilizer, scenario.walk
+    if stabilizer is not None and stabilizer != gains.kind:
+        params = parse_component_params(
+            scenario.path, f"stabilizer.{stabilizer}", STABILIZERS.factory(stabilizer), None
+        )
+        gains = dataclasses.replace(gains, kind=stabilizer, kind_params=params)
+    if generator is not None and generator != walk.generator:
+        params = parse_component_params(
+            scenario.path, f"walk.{generator}", GENERATORS.factory(generator), None
+        )
+        walk = dataclasses.replace(walk, generator=generator, generator_params=params)
+    return with_overrides(scenario, stabilizer=gains, walk=walk)
+
+
 def command_at(scenario: Scenario, t_s: float) -> WalkParameters | None:
     """The joystick at time ``t_s``: the latest command with ``t_s <= t``, or ``None``."""
     times = [c.t_s for c in scenario.commands]
@@ -245,12 +292,32 @@ _TOP_KEYS = (
     "stabilizer",
     "expect",
 )
-_WALK_HIDDEN = ("gravity_m_s2",)  # always the model's
+# The model's gravity; a component's parameters come from its own sub-table.
+_WALK_HIDDEN = ("gravity_m_s2", "generator_params")
 _WALK_KEYS = tuple(f.name for f in dataclasses.fields(WalkConfig) if f.name not in _WALK_HIDDEN)
 _COMMAND_KEYS = ("t_s", "sx_m", "sy_m", "stheta_deg", "stop")
 _PUSH_KEYS = ("body", "force_n", "t_s", "duration_s")
-_STABILIZER_KEYS = tuple(f.name for f in dataclasses.fields(StabilizerGains))
+_STABILIZER_KEYS = tuple(
+    f.name for f in dataclasses.fields(StabilizerGains) if f.name != "kind_params"
+)
 _EXPECT_KEYS = (NO_FALL, *(f"{m}_{b}" for m in METRICS for b in ("max", "min")))
+
+TABLE_KEYS: Mapping[str, tuple[str, ...]] = {
+    "": _TOP_KEYS,
+    "walk": _WALK_KEYS,
+    "stabilizer": _STABILIZER_KEYS,
+    "expect": _EXPECT_KEYS,
+    "command": _COMMAND_KEYS,
+    "push": _PUSH_KEYS,
+}
+"""The keys each scenario table allows (``""``: the top level; ``command`` and ``push``
+are the keys of one ``[[command]]`` or ``[[push]]`` entry). A component's own table
+(``[stabilizer.<kind>]``, ``[walk.<generator>]``) has its ``Params``' fields."""
+COMPONENT_KEYS: Mapping[str, Registry] = {
+    "walk.generator": GENERATORS,
+    "stabilizer.kind": STABILIZERS,
+}
+"""The scenario keys that name a component, and the registry each names from."""
 
 
 def _toml_type(value: object) -> str:
@@ -350,6 +417,16 @@ _READERS = {
 """How a dataclass field's annotation is read from TOML."""
 
 
+def _reader(annotation: object) -> str:
+    """The :data:`_READERS` entry of a field's annotation (a string under ``from
+    __future__ import annotations``, else the type itself)."""
+    name = annotation.__name__ if isinstance(annotation, type) else str(annotation)
+    reader = _READERS.get(name)
+    if reader is None:
+        raise TypeError(f"a scenario table cannot hold a field of type {name}")
+    return reader
+
+
 def _parse_table(path: str, prefix: str, data: object, cls: type, keys: tuple[str, ...]) -> Any:
     """Build a configuration dataclass from a TOML table, one key per field.
 
@@ -360,9 +437,87 @@ def _parse_table(path: str, prefix: str, data: object, cls: type, keys: tuple[st
     fields = {f.name: f for f in dataclasses.fields(cls)}
     kwargs: dict[str, Any] = {}
     for key in table.data:
-        reader = getattr(table, _READERS[str(fields[key].type)])
+        reader = getattr(table, _reader(fields[key].type))
         kwargs[key] = reader(key, None)
     return _build(path, prefix, cls, **kwargs)
+
+
+def parse_component_params(path: str, prefix: str, factory: object, data: object) -> Any:
+    """A component's own parameters from its table (``[stabilizer.<kind>]``).
+
+    Args:
+        path: The scenario file, for messages.
+        prefix: The table's dotted name.
+        factory: The component's factory; its ``Params`` attribute (a dataclass) says
+            which keys the table may hold, and validates them on construction.
+        data: The table (``None``: absent).
+
+    Returns:
+        The ``Params`` instance (its defaults where the table is absent), or ``None``
+        for a factory without ``Params``.
+
+    Raises:
+        ScenarioError: The table has a key that ``Params`` lacks, a value of the wrong
+            type, or one that ``Params`` rejects; or the factory takes no parameters
+            and a table was given.
+    """
+    params_cls = getattr(factory, "Params", None)
+    if params_cls is None:
+        if data is not None:
+            raise ScenarioError(path, prefix, "this component takes no parameters")
+        return None
+    keys = tuple(f.name for f in dataclasses.fields(params_cls))
+    return _parse_table(path, prefix, {} if data is None else data, params_cls, keys)
+
+
+def _component_table(
+    path: str, prefix: str, data: object, cls: type, keys: tuple[str, ...], choice: str
+) -> tuple[Any, str, object]:
+    """A table that names a component (key ``choice``) and may hold its sub-table.
+
+    Returns:
+        The table's dataclass (without the sub-table), the component's name and its
+        sub-table (``None`` when absent).
+    """
+    if not isinstance(data, dict):
+        raise ScenarioError(path, prefix, f"must be a table, got {_toml_type(data)}")
+    flat = {k: v for k, v in data.items() if not isinstance(v, dict)}
+    config = _parse_table(path, prefix, flat, cls, keys)
+    name = getattr(config, choice)
+    for key, value in data.items():
+        if isinstance(value, dict) and key != name:
+            raise ScenarioError(
+                path,
+                f"{prefix}.{key}",
+                f"a component's table must be named after the chosen {choice} "
+                f"({choice} = {name!r}, so [{prefix}.{name}])",
+            )
+    return config, name, data.get(name)
+
+
+def _parse_walk(path: str, data: object) -> WalkConfig:
+    walk, name, table = _component_table(path, "walk", data, WalkConfig, _WALK_KEYS, "generator")
+    params = parse_component_params(path, f"walk.{name}", GENERATORS.factory(name), table)
+    return walk if params is None else dataclasses.replace(walk, generator_params=params)
+
+
+def _parse_stabilizer(path: str, data: object) -> StabilizerGains:
+    gains, name, table = _component_table(
+        path, "stabilizer", data, StabilizerGains, _STABILIZER_KEYS, "kind"
+    )
+    params = parse_component_params(path, f"stabilizer.{name}", STABILIZERS.factory(name), table)
+    return gains if params is None else dataclasses.replace(gains, kind_params=params)
+
+
+def check_component(path: str, key: str, value: object) -> None:
+    """Raise a :class:`ScenarioError` unless ``value`` names an installed component for
+    the scenario key ``key`` (one of :data:`COMPONENT_KEYS`)."""
+    if not isinstance(value, str):
+        raise ScenarioError(path, key, f"must be a string, got {_toml_type(value)}")
+    try:
+        COMPONENT_KEYS[key].check(value)
+    except UnknownComponentError as err:
+        raise ScenarioError(path, key, str(err)) from None
 
 
 def _parse_command(
@@ -457,7 +612,7 @@ def parse_scenario(
         description = find_description(robot_name)
     except WalkerError as err:
         raise top.error("robot", str(err)) from None
-    walk = _parse_table(path, "walk", data.get("walk", {}), WalkConfig, _WALK_KEYS)
+    walk = _parse_walk(path, data.get("walk", {}))
     if walk.com_height_m is not None:
         try:
             check_range("com_height_m", walk.com_height_m, *description.com_height_band_m, unit="m")
@@ -483,9 +638,7 @@ def parse_scenario(
         walk=walk,
         commands=commands,
         pushes=pushes,
-        stabilizer=_parse_table(
-            path, "stabilizer", data.get("stabilizer", {}), StabilizerGains, _STABILIZER_KEYS
-        ),
+        stabilizer=_parse_stabilizer(path, data.get("stabilizer", {})),
         expect=_parse_expect(path, data.get("expect", {})),
         text=text,
         path=path,

@@ -1,8 +1,9 @@
 """Scenario data back to TOML text: what ``walker sweep --export-case`` and ``walker
 drive --record`` write, and :func:`walker.scenario.parse_scenario` reads.
 
-Python's ``tomllib`` only reads TOML; scenarios need only scalars, flat tables and
-arrays of flat tables, which :func:`dump_scenario` writes. Floats are written with
+Python's ``tomllib`` only reads TOML; scenarios need only scalars, tables (a component's
+own table nested in one: ``[stabilizer.ankle_zmp]``) and arrays of flat tables, which
+:func:`dump_scenario` writes. Floats are written with
 ``repr``, the shortest text that reads back as the same double, so a scenario written
 here parses to exactly the values it was written from.
 """
@@ -34,6 +35,16 @@ def toml_value(value: Any) -> str:
     raise TypeError(f"cannot write {value!r} to TOML")
 
 
+def _table_lines(name: str, table: dict[str, Any]) -> list[str]:
+    """``[name]`` with its values, then its sub-tables as ``[name.sub]``."""
+    lines = ["", f"[{name}]"]
+    lines += [f"{k} = {toml_value(v)}" for k, v in table.items() if not isinstance(v, dict)]
+    for k, v in table.items():
+        if isinstance(v, dict):
+            lines += _table_lines(f"{name}.{k}", v)
+    return lines
+
+
 def dump_scenario(data: dict[str, Any], header: Sequence[str] = ()) -> str:
     """A scenario's TOML data back as TOML text (scalars, tables, arrays of tables).
 
@@ -49,7 +60,7 @@ def dump_scenario(data: dict[str, Any], header: Sequence[str] = ()) -> str:
             lines.append(f"{key} = {toml_value(value)}")
     for key, value in data.items():
         if isinstance(value, dict):
-            lines += ["", f"[{key}]", *(f"{k} = {toml_value(v)}" for k, v in value.items())]
+            lines += _table_lines(key, value)
     for key, value in data.items():
         if isinstance(value, list) and any(isinstance(v, dict) for v in value):
             for entry in value:

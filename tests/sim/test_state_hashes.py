@@ -112,14 +112,8 @@ def test_state_hashes_are_unchanged(case: str) -> None:
     expected = recorded["cases"][case]
     got = state_hashes(case)
     if got != expected:
-        first = next(
-            (
-                i
-                for i, (a, b) in enumerate(zip(got["checkpoints"], expected["checkpoints"]))
-                if a != b
-            ),
-            None,
-        )
+        pairs = zip(got["checkpoints"], expected["checkpoints"], strict=False)
+        first = next((i for i, (a, b) in enumerate(pairs) if a != b), None)
         where = "the end" if first is None else f"period {(first + 1) * CHECKPOINT_PERIODS}"
         pytest.fail(f"{case}: the state differs from the recorded one by {where}: {got}")
 

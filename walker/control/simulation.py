@@ -7,11 +7,16 @@ Every control period (the walk's ``dt_s``, a whole multiple of the physics step)
    from the ``contact`` sensors and from the ankle F/T sensors;
 2. **regenerate**: at every step cycle (touchdown), three future steps from the newest
    command, with the capture-point step adjustment from the measured DCM;
-3. **stabilize**: DCM feedback into the ZMP command, ankle damping control, the foot
-   force difference and the swing-sole correction;
+3. **stabilize**: the stabilizer component (walker's: DCM feedback into the ZMP
+   command, ankle damping control, the foot force difference) and the swing-sole
+   correction;
 4. **IK**: mink turns the pelvis and sole targets into joint references;
 5. **actuate**: servo targets with the velocity lead and the torque feedforward, then
    ``mj_step(model, data, nstep=k)`` advances the physics.
+
+The pattern generator (stage 2), the stabilizer (stage 3) and the in-step push recovery
+(stages 2-4) are components chosen by name (:mod:`walker.components`): the walk's
+``generator``, and the ``[stabilizer]`` table's ``kind`` and ``push_recovery``.
 """
 
 from __future__ import annotations
@@ -22,13 +27,22 @@ from dataclasses import dataclass, replace
 import mujoco
 import numpy as np
 
+from walker.components.push_recovery import PushRecoveryComponent, PushRecoveryContext
+from walker.components.push_recovery import PushRecoveryInput as _PushRecoveryInput
+from walker.components.registry import PUSH_RECOVERIES, STABILIZERS
+from walker.components.stabilizer import (
+    FootInput,
+    StabilizerComponent,
+    StabilizerContext,
+    StabilizerInput,
+    StabilizerOutput,
+)
 from walker.control.feedforward import TorqueFeedforward
 from walker.control.ik import LoopIk
 from walker.control.measurement import ZmpMeasurement, ZmpSensors
 from walker.control.multibody import MultibodyZmp
 from walker.control.records import ControlPeriod, EndReason, SolePose, SupportPhase
-from walker.control.stabilizer import FootInput, Stabilizer, StabilizerGains, StabilizerOutput
-from walker.control.step_adjustment import InStepAdjustment
+from walker.control.stabilizer import StabilizerGains, dcm_error_xy
 from walker.control.targets import (
     BodyTargets,
     SwingSoleCorrection,
@@ -118,11 +132,15 @@ class WalkingSimulation:
         robot: The compiled robot model.
         walk: The walk; a ``None`` cart height becomes the model's home CoM height, and
             gravity is the model's (:meth:`WalkConfig.for_model`).
-        gains: Stabilizer gains (``enabled=False`` replays the pattern open loop).
+        gains: The ``[stabilizer]`` table: which stabilizer and push recovery run
+            (``kind``, ``push_recovery``; ``enabled=False`` or ``kind="none"`` replays
+            the pattern open loop), and walker's own gains.
         loop: Control-loop settings.
 
     Raises:
         ConfigError: The control period is not a whole multiple of the physics step.
+        UnknownComponentError: A component named in ``walk`` or ``gains`` is not
+            installed.
     """
 
     def __init__(
@@ -163,8 +181,21 @@ class WalkingSimulation:
         if abs(self.height_change_m) < 1e-9:
             self.height_change_m = 0.0
         self.ik = LoopIk(robot, iterations=self.loop.ik_iterations)
-        self.stabilizer = Stabilizer(gains, self.walk.omega)
-        self.step_adjustment = InStepAdjustment(self.stabilizer, self.limits, self.walk.dt_s)
+        self.stabilizer: StabilizerComponent | None = None
+        if gains.enabled:
+            context = StabilizerContext(
+                self.walk.dt_s, self.walk.omega, self.walk.z_c_m, self.walk.gravity_m_s2,
+                robot.total_mass_kg, robot.sole_size_m, gains,
+            )  # fmt: skip
+            self.stabilizer = STABILIZERS.factory(gains.kind)(gains.kind_params, context)
+        recovery = gains.push_recovery
+        if self.stabilizer is None or not gains.step_adjustment:
+            recovery = "none"
+        self.recovering = recovery != "none"
+        """Whether a push recovery runs (closed loop, ``step_adjustment``, not ``none``)."""
+        self.push_recovery: PushRecoveryComponent = PUSH_RECOVERIES.factory(recovery)(
+            None, PushRecoveryContext(self.walk.dt_s, self.walk.omega, gains)
+        )
         self.swing_correction = SwingSoleCorrection(
             robot, self.loop.swing_correction_s, gains.ankle_reach_m
         )
@@ -200,14 +231,14 @@ class WalkingSimulation:
         for w in self.data.warning:
             w.number = 0
         self.ik.reset(self.data.qpos)
-        self.stabilizer.reset()
+        if self.stabilizer is not None:
+            self.stabilizer.reset()
         self.swing_correction.reset()
-        self.step_adjustment.reset()
+        self.push_recovery.reset()
         left, right = stance_footsteps(
             x_m=0.0, y_m=0.0, width_m=float(np.ptp(self._sole_positions()[:, 1]))
         )
         self.limits = robot_step_limits(self.robot, stance_width_m=abs(left.y_m - right.y_m))
-        self.step_adjustment.limits = self.limits
         com_xy = self.data.subtree_com[self.robot.pelvis_body][:2].copy()
         self.planner = OnlinePlanner(
             self.walk,
@@ -234,6 +265,11 @@ class WalkingSimulation:
 
     def _sole_positions(self) -> np.ndarray:
         return np.array([self.data.site_xpos[self.robot.sole_site[s]] for s in SIDES])
+
+    @property
+    def closed_loop(self) -> bool:
+        """Whether a stabilizer runs (else the pattern is replayed open loop)."""
+        return self.stabilizer is not None
 
     @property
     def time_s(self) -> float:
@@ -272,15 +308,17 @@ class WalkingSimulation:
         k = pattern.index(t)
         support = support_phase(pattern, k)
         com_ref = self._com_ref_now if self._com_ref_now is not None else sensed.p_world_com
-        dcm_error = self.stabilizer.dcm_error(
-            sensed.p_world_com, sensed.v_world_com, com_ref, self._com_ref_vel
+        dcm_error = dcm_error_xy(
+            sensed.p_world_com, sensed.v_world_com, com_ref, self._com_ref_vel, self.walk.omega
         )
         self._last_dcm_error = dcm_error
-        if self.gains.enabled and self.gains.step_adjustment:
+        if self.recovering:
             stance = self.planner.left if support is SupportPhase.LEFT else self.planner.right
-            self.step_adjustment.update(t, pattern, k, support, stance, dcm_error)
+            self.push_recovery.update(
+                _PushRecoveryInput(t, pattern, k, support, stance, dcm_error, self.limits)
+            )
         now = self._adjusted(body_targets(pattern, k, self.multibody, self._height_offset(t)), t)
-        out = self._stabilize(k, now.soles, support, sensed.measurement, dcm_error)
+        out = self._stabilize(t, k, now.soles, support, sensed, com_ref, dcm_error)
         zmp_command = out.zmp_command if out is not None else pattern.zmp_planned[k].copy()
         ik_error_m, q_ref = self._solve_ik(k, out)
         if self._com_ref_now is None:
@@ -322,9 +360,11 @@ class WalkingSimulation:
         if not self.planner.due(t, command):
             return None
         offset = None
-        if self.planner.walking and self.gains.enabled and self.gains.step_adjustment:
-            offset = self.stabilizer.step_offset(self._last_dcm_error, self.walk.double_support_s)
-        landed = self.step_adjustment.landed_step(t)
+        if self.planner.walking:
+            offset = self.push_recovery.step_offset_xy(
+                self._last_dcm_error, self.walk.double_support_s
+            )
+        landed = self.push_recovery.landed_step(t)
         measured = None
         steps = self.planner.pattern.schedule.steps
         moved_m = 0.0
@@ -339,7 +379,7 @@ class WalkingSimulation:
     def _adjusted(self, targets: BodyTargets, t_s: float) -> BodyTargets:
         """The targets with the swing foot on its adjusted path (push recovery), if any."""
         for side in SIDES:
-            xy = self.step_adjustment.swing_xy(side, t_s)
+            xy = self.push_recovery.swing_xy(side, t_s)
             if xy is not None:
                 sole = targets.soles[side].copy()
                 sole[:2] = xy
@@ -348,18 +388,21 @@ class WalkingSimulation:
 
     def _stabilize(
         self,
+        t: float,
         k: int,
         soles: dict[str, np.ndarray],
         support: SupportPhase,
-        meas: ZmpMeasurement,
+        sensed: _Sensed,
+        com_ref: np.ndarray,
         dcm_error: np.ndarray,
     ) -> StabilizerOutput | None:
-        """Stage 3: the ZMP command, ankle offsets, force difference, swing correction.
+        """Stage 3: the stabilizer component's offsets, then the swing correction.
 
         Returns ``None`` open loop (the pattern is replayed as planned).
         """
-        if not self.gains.enabled:
+        if self.stabilizer is None:
             return None
+        meas = sensed.measurement
         placements = tuple(
             (float(soles[s][0]), float(soles[s][1]), float(soles[s][3]))
             for s in SIDES
@@ -382,13 +425,20 @@ class WalkingSimulation:
         weights = support_weights(self.planner.pattern, k)
         desired = {side: weights[side] * self.weight_n for side in SIDES}
         out = self.stabilizer.update(
-            self.walk.dt_s,
-            self.planner.pattern.zmp_planned[k],
-            dcm_error,
-            polygon,
-            feet,
-            meas.zmp_contact,
-            desired,
+            StabilizerInput(
+                t_s=t,
+                dt_s=self.walk.dt_s,
+                support=support,
+                zmp_planned_xy=self.planner.pattern.zmp_planned[k],
+                zmp_measured_xy=meas.zmp_contact,
+                dcm_error_xy=dcm_error,
+                p_world_com=sensed.p_world_com,
+                v_world_com=sensed.v_world_com,
+                p_world_com_planned=com_ref,
+                support_polygon_xy=polygon,
+                feet=feet,
+                desired_force_n=desired,
+            )
         )
         self.swing_correction.update(self.walk.dt_s, support, soles, meas, dcm_error, self.data)
         return out

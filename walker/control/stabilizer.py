@@ -29,6 +29,9 @@
   touchdown time.
 
 Pure numpy: the simulation passes measurements in and applies the outputs.
+:class:`WalkerStabilizer` is this stabilizer as the loop's ``walker`` component
+(:mod:`walker.components.stabilizer`); :class:`StabilizerGains` is also the scenario's
+``[stabilizer]`` table, which chooses the components (``kind``, ``push_recovery``).
 """
 
 from __future__ import annotations
@@ -36,9 +39,18 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
+from walker.components.registry import PUSH_RECOVERIES, STABILIZERS
+from walker.components.stabilizer import (
+    FootInput,
+    StabilizerContext,
+    StabilizerInput,
+    StabilizerOutput,
+)
+from walker.errors import FieldError, UnknownComponentError
 from walker.planning.footsteps import Side
 from walker.planning.geometry import (
     Edges,
@@ -51,10 +63,21 @@ from walker.planning.validation import check_range
 
 @dataclass(frozen=True)
 class StabilizerGains:
-    """Gains of the stabilizer.
+    """Gains of walker's stabilizer, and the stabilizer and push recovery the loop runs.
 
     Attributes:
-        enabled: Master switch; when false the loop is open (pattern replay).
+        enabled: Master switch; when false the loop is open (pattern replay): the
+            stabilizer and the push recovery are ``none`` whatever ``kind`` says.
+        kind: The stabilizer component, by its registered name
+            (:mod:`walker.components.registry`): ``"walker"`` (this one, with these
+            gains), ``"none"`` (open loop), or an installed package's.
+        push_recovery: The in-step push recovery component: ``"walker"``
+            (:class:`~walker.control.step_adjustment.InStepAdjustment`, with
+            ``ankle_reach_m`` and ``max_step_offset_m``), ``"none"``, or an installed
+            package's; ``step_adjustment = false`` makes it ``none``.
+        kind_params: The parameters of a ``kind`` other than ``"walker"``: its
+            ``[stabilizer.<kind>]`` table read into its factory's ``Params``, or
+            ``None``.
         dcm_gain: k_xi (> 1).
         ankle_damping: Enable the ankle damping control.
         step_adjustment: Enable capture-point step adjustment.
@@ -71,6 +94,9 @@ class StabilizerGains:
     """
 
     enabled: bool = True
+    kind: str = "walker"
+    push_recovery: str = "walker"
+    kind_params: Any = None
     dcm_gain: float = 2.0
     ankle_damping: bool = True
     step_adjustment: bool = True
@@ -86,6 +112,11 @@ class StabilizerGains:
     max_height_offset_m: float = 0.01
 
     def __post_init__(self) -> None:
+        for key, registry in (("kind", STABILIZERS), ("push_recovery", PUSH_RECOVERIES)):
+            try:
+                registry.check(getattr(self, key))
+            except UnknownComponentError as err:
+                raise FieldError(key, str(err)) from None
         # The DCM error decays only for k_xi > 1; beyond 10 the command saturates.
         check_range("dcm_gain", self.dcm_gain, 1.0, 10.0, low_open=True)
         for name in (
@@ -95,41 +126,6 @@ class StabilizerGains:
             check_range(name, getattr(self, name), 0.0, low_open=True)
         for name in ("polygon_margin_m", "max_step_offset_m", "max_height_offset_m"):
             check_range(name, getattr(self, name), 0.0)
-
-
-@dataclass(frozen=True)
-class FootInput:
-    """What the stabilizer needs of one foot.
-
-    Attributes:
-        in_contact: The foot measures a normal force above the contact threshold.
-        normal_force_n: Its measured normal force f_z, N.
-        cop_world_xy: Its measured CoP, shape (2,), m; NaN without contact.
-        sole_yaw_rad: The planned heading of its sole, in which the CoP error is
-            resolved into ankle pitch and roll.
-    """
-
-    in_contact: bool
-    normal_force_n: float
-    cop_world_xy: np.ndarray
-    sole_yaw_rad: float
-
-
-@dataclass(frozen=True)
-class StabilizerOutput:
-    """What the stabilizer commands this control period.
-
-    Attributes:
-        zmp_command: p_cmd, shape (2,).
-        dcm_error: xi_meas - xi_ref, shape (2,).
-        ankle_offsets: Per side (pitch, roll) offsets added to the ankle references.
-        height_offsets: Per side, offset added to the sole target height, m.
-    """
-
-    zmp_command: np.ndarray
-    dcm_error: np.ndarray
-    ankle_offsets: dict[str, np.ndarray]
-    height_offsets: dict[str, float]
 
 
 class _PolygonProjection:
@@ -176,16 +172,8 @@ class Stabilizer:
     def dcm_error(
         self, com_meas: np.ndarray, vel_meas: np.ndarray, com_ref: np.ndarray, vel_ref: np.ndarray
     ) -> np.ndarray:
-        """:math:`\\xi_{meas} - \\xi_{ref}` in the ground plane, shape (2,)."""
-        w = self.omega
-        return np.array(
-            [
-                (float(com_meas[0]) - float(com_ref[0]))
-                + (float(vel_meas[0]) - float(vel_ref[0])) / w,
-                (float(com_meas[1]) - float(com_ref[1]))
-                + (float(vel_meas[1]) - float(vel_ref[1])) / w,
-            ]
-        )
+        """:func:`dcm_error_xy` at this stabilizer's :math:`\\omega`."""
+        return dcm_error_xy(com_meas, vel_meas, com_ref, vel_ref, self.omega)
 
     def update(
         self,
@@ -255,14 +243,84 @@ class Stabilizer:
         )
 
     def step_offset(self, dcm_error: np.ndarray, time_to_touchdown_s: float) -> np.ndarray:
-        """Capture-point step adjustment for a footstep landing in the given time.
+        """:func:`step_offset_xy` with these gains (zero when step adjustment is off)."""
+        return step_offset_xy(self.gains, self.omega, dcm_error, time_to_touchdown_s)
 
-        Returns:
-            Offset in the world frame, shape (2,); zero within the ankles' reach.
-        """
-        g = self.gains
-        norm = float(np.linalg.norm(dcm_error))
-        if not (g.enabled and g.step_adjustment) or norm <= g.ankle_reach_m:
-            return np.zeros(2)
-        excess = (norm - g.ankle_reach_m) * math.exp(self.omega * time_to_touchdown_s)
-        return dcm_error / norm * min(excess, g.max_step_offset_m)
+
+def dcm_error_xy(
+    com_meas: np.ndarray,
+    vel_meas: np.ndarray,
+    com_ref: np.ndarray,
+    vel_ref: np.ndarray,
+    omega: float,
+) -> np.ndarray:
+    """:math:`\\xi_{meas} - \\xi_{ref}` in the ground plane, shape (2,), m.
+
+    .. math:: \\xi = c + \\dot c / \\omega
+
+    Args:
+        com_meas, vel_meas: Measured CoM position (m) and velocity (m/s), shape (>= 2,).
+        com_ref, vel_ref: The planned ones.
+        omega: sqrt(g / z_c), 1/s.
+    """
+    w = omega
+    return np.array(
+        [
+            (float(com_meas[0]) - float(com_ref[0])) + (float(vel_meas[0]) - float(vel_ref[0])) / w,
+            (float(com_meas[1]) - float(com_ref[1])) + (float(vel_meas[1]) - float(vel_ref[1])) / w,
+        ]
+    )
+
+
+def step_offset_xy(
+    gains: StabilizerGains, omega: float, dcm_error: np.ndarray, time_to_touchdown_s: float
+) -> np.ndarray:
+    """Capture-point step adjustment for a footstep landing in the given time.
+
+    .. math:: \\Delta = \\min\\big((|e| - r)\\, e^{\\omega t}, \\Delta_{max}\\big)\\, \\hat e
+
+    Returns:
+        Offset in the world frame, shape (2,), m; zero within the ankles' reach r.
+    """
+    g = gains
+    norm = float(np.linalg.norm(dcm_error))
+    if not (g.enabled and g.step_adjustment) or norm <= g.ankle_reach_m:
+        return np.zeros(2)
+    excess = (norm - g.ankle_reach_m) * math.exp(omega * time_to_touchdown_s)
+    return dcm_error / norm * min(excess, g.max_step_offset_m)
+
+
+class WalkerStabilizer:
+    """walker's stabilizer as the loop's ``walker`` component: :class:`Stabilizer` with
+    the ``[stabilizer]`` table's gains.
+
+    Args:
+        params: Unused: walker's gains are the ``[stabilizer]`` table's own keys.
+        context: The gains (``context.gains``) and :math:`\\omega`.
+    """
+
+    def __init__(self, params: Any, context: StabilizerContext) -> None:
+        self.stabilizer = Stabilizer(context.gains, context.omega_1_s)
+
+    def reset(self) -> None:
+        """Zero the ankle and height offsets."""
+        self.stabilizer.reset()
+
+    def update(self, inputs: StabilizerInput) -> StabilizerOutput:
+        """:meth:`Stabilizer.update` on the period's inputs."""
+        i = inputs
+        return self.stabilizer.update(
+            i.dt_s, i.zmp_planned_xy, i.dcm_error_xy, i.support_polygon_xy, i.feet,
+            i.zmp_measured_xy, i.desired_force_n,
+        )  # fmt: skip
+
+
+__all__ = [
+    "FootInput",
+    "Stabilizer",
+    "StabilizerGains",
+    "StabilizerOutput",
+    "WalkerStabilizer",
+    "dcm_error_xy",
+    "step_offset_xy",
+]

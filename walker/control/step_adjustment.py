@@ -17,20 +17,24 @@ step"). In single support :class:`InStepAdjustment` therefore, every control per
    jumps; in the last ``freeze_s`` before touchdown the target is frozen.
 
 At touchdown the planner lands the foot where it was actually sent
-(:meth:`landed_step`), and plans the next steps from there.
+(:meth:`landed_step`), and plans the next steps from there; at that regeneration the
+next footstep also moves by the capture-point offset (:meth:`step_offset_xy`). This is
+walker's ``walker`` push recovery component (:mod:`walker.components.push_recovery`).
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
+from walker.components.push_recovery import PushRecoveryContext, PushRecoveryInput
 from walker.control.records import SupportPhase
-from walker.control.stabilizer import Stabilizer
+from walker.control.stabilizer import step_offset_xy
 from walker.control.vec import norm
-from walker.planning.footsteps import Footstep, StepLimits, offset_footstep
+from walker.planning.footsteps import Footstep, offset_footstep
 from walker.planning.pattern import Pattern
 
 FREEZE_S = 0.1
@@ -89,16 +93,16 @@ class InStepAdjustment:
     """Moves the executing step's landing point to capture the DCM.
 
     Args:
-        stabilizer: Its gains (``ankle_reach_m``, ``max_step_offset_m``) and
-            :meth:`~walker.control.stabilizer.Stabilizer.step_offset` give the offset.
-        limits: The step's reach and the sole clearance.
-        dt_s: The control period.
+        params: Unused: its gains are the ``[stabilizer]`` table's (``ankle_reach_m``,
+            ``max_step_offset_m``), through
+            :func:`~walker.control.stabilizer.step_offset_xy`.
+        context: The gains, :math:`\\omega` and the control period.
     """
 
-    def __init__(self, stabilizer: Stabilizer, limits: StepLimits, dt_s: float) -> None:
-        self.stabilizer = stabilizer
-        self.limits = limits
-        self.dt_s = dt_s
+    def __init__(self, params: Any, context: PushRecoveryContext) -> None:
+        self.gains = context.gains
+        self.omega = context.omega_1_s
+        self.dt_s = context.dt_s
         self.reset()
 
     def reset(self) -> None:
@@ -108,25 +112,19 @@ class InStepAdjustment:
         self._step_key: tuple[str, float] | None = None
         self.max_offset_m = 0.0
 
-    def update(
-        self,
-        t_s: float,
-        pattern: Pattern,
-        k: int,
-        support: SupportPhase,
-        support_foot: Footstep,
-        dcm_error: np.ndarray,
-    ) -> None:
+    def step_offset_xy(self, dcm_error_xy: np.ndarray, time_to_touchdown_s: float) -> np.ndarray:
+        """The next footstep's capture-point offset at a regeneration, shape (2,), m."""
+        return step_offset_xy(self.gains, self.omega, dcm_error_xy, time_to_touchdown_s)
+
+    def update(self, inputs: PushRecoveryInput) -> None:
         """One control period: filter the error and, in single support, re-aim the swing.
 
         Args:
-            t_s: Now.
-            pattern: The executing pattern; its first step is the one in the air.
-            k: The sample of now in the pattern.
-            support: The planned support phase now.
-            support_foot: The foot on the floor.
-            dcm_error: Measured minus planned DCM, shape (2,), m.
+            inputs: Now, the executing pattern (its first step is the one in the air),
+                the support foot and the DCM error.
         """
+        t_s, pattern, k, support = inputs.t_s, inputs.pattern, inputs.k, inputs.support
+        support_foot, dcm_error = inputs.support_foot, inputs.dcm_error_xy
         self._error += (dcm_error - self._error) * min(1.0, self.dt_s / FILTER_S)
         steps = pattern.schedule.steps
         if support is SupportPhase.DOUBLE or not steps:
@@ -139,11 +137,10 @@ class InStepAdjustment:
         remaining_s = step.t_touchdown_s - t_s
         if remaining_s <= FREEZE_S:
             return
-        gains = self.stabilizer.gains
-        if self._override is None and norm(self._error) <= gains.ankle_reach_m:
+        if self._override is None and norm(self._error) <= self.gains.ankle_reach_m:
             return
-        offset = self.stabilizer.step_offset(self._error, remaining_s)
-        target = offset_footstep(support_foot, step.step, offset, self.limits).step
+        offset = self.step_offset_xy(self._error, remaining_s)
+        target = offset_footstep(support_foot, step.step, offset, inputs.limits).step
         p0, v0, a0 = self._swing_state(t_s, pattern, k, step.step.side)
         coefficients = quintic_to_rest(p0, v0, a0, target.xy, remaining_s)
         self._override = _Override(step.step.side, step.t_touchdown_s, t_s, coefficients, target)

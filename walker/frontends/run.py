@@ -330,11 +330,11 @@ def _result(
         distance_planned_m=measured.distance_planned_m,
         distance_error_ratio=measured.distance_error_ratio,
         steps=tally.steps,
-        max_step_offset_m=max(tally.max_step_offset_m, sim.step_adjustment.max_offset_m),
+        max_step_offset_m=max(tally.max_step_offset_m, sim.push_recovery.max_offset_m),
         ik_error_max_mm=1e3 * tally.ik_error_max_m,
         regeneration_ms_median=median(tally.regeneration_ms),
         log=str(path),
         expectations=tuple(checked),
-        stabilizer=sim.gains.enabled,
+        stabilizer=sim.closed_loop,
         warnings=sim.warnings(),
     )

@@ -153,12 +153,13 @@ def _check_key(path: str, where: str, key: object, base: dict[str, Any]) -> str:
             path, where, f"bad key {key!r}; expected e.g. walk.single_support_s or push[0].t_s"
         )
     top, index, leaf = m["top"], m["index"], m["leaf"]
+    table_keys = sc.TABLE_KEYS
     allowed: tuple[str, ...] = {
-        "walk": sc._WALK_KEYS,
-        "stabilizer": sc._STABILIZER_KEYS,
-        "expect": sc._EXPECT_KEYS,
-        "command": sc._COMMAND_KEYS,
-        "push": (*sc._PUSH_KEYS, IMPULSE, DIRECTION),
+        "walk": table_keys["walk"],
+        "stabilizer": table_keys["stabilizer"],
+        "expect": table_keys["expect"],
+        "command": table_keys["command"],
+        "push": (*table_keys["push"], IMPULSE, DIRECTION),
     }.get(top, ())
     if top in _SCALARS and index is None and leaf is None:
         return key
@@ -283,7 +284,7 @@ def load_sweep(path: str | os.PathLike[str]) -> Sweep:
         ScenarioError: The file, its base, a key or a range is invalid (exit code 2).
     """
     from walker.frontends.random_joystick import command_table, random_commands
-    from walker.scenario import parse_scenario
+    from walker.scenario import COMPONENT_KEYS, check_component, parse_scenario
 
     path = os.fspath(path)
     if not os.path.isfile(path):
@@ -328,6 +329,9 @@ def load_sweep(path: str | os.PathLike[str]) -> Sweep:
     for i, entry in enumerate(entries):
         key, values = _axis_values(path, i, entry)
         _check_key(path, f"axis[{i}].key", key, base)
+        if key in COMPONENT_KEYS:
+            for value in values:
+                check_component(path, f"axis[{i}].values", value)
         if key in fixed or key in (a[0] for a in axes):
             raise _error(path, f"axis[{i}].key", f"{key} is set twice")
         axes.append((key, values))

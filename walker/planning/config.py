@@ -11,15 +11,19 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
+from typing import Any
 
+from walker.components.registry import GENERATORS as _REGISTRY
+from walker.errors import FieldError, UnknownComponentError
 from walker.planning.footsteps import Side
 from walker.planning.validation import check_range, require
 
 DEFAULT_GRAVITY_M_S2 = 9.81
 """MuJoCo's default gravity (a model without ``<option gravity>`` has it); used only
 where no model gives one (pure planning, tests)."""
-GENERATORS = ("cart_table", "lip")
-"""Pattern generators: the cart-table (ZMP-based) one and the book's 3D-LIP one."""
+GENERATORS = tuple(_REGISTRY.builtins)
+"""walker's own pattern generators: the cart-table (ZMP-based) one and the book's 3D-LIP
+one (:data:`walker.components.registry.GENERATORS` lists every installed one)."""
 COM_HEIGHT_BAND_M = (0.60, 0.76)
 """Cart heights the HRP-2L-like model walks at: below 0.60 m the knees fold past their
 range; at 0.77 m the swing leg stretches straight (IK error 0.4 m, a fall). Scenarios
@@ -51,9 +55,13 @@ class WalkConfig:
         stop_transition_s: Double support in which the ZMP moves to between the feet
             after the last step of a horizon (and when standing).
         gravity_m_s2: Gravity; a run takes the model's (:meth:`for_model`).
-        generator: Pattern generator, ``"cart_table"`` (Nishiwaki's tridiagonal solve,
-            with the multi-body correction) or ``"lip"`` (the book's 3D linear inverted
-            pendulum with walk primitives and modified foot placement, uncorrected).
+        generator: Pattern generator, by its registered name
+            (:mod:`walker.components.registry`): walker's own are ``"cart_table"``
+            (Nishiwaki's tridiagonal solve, with the multi-body correction) and ``"lip"``
+            (the book's 3D linear inverted pendulum with walk primitives and modified
+            foot placement, uncorrected).
+        generator_params: The generator's own parameters: its ``[walk.<generator>]``
+            table read into its factory's ``Params``; ``None`` for none.
         lip_weight_position: Weight a of the squared end-position error in the LIP's
             foot-placement cost :math:`a(x_d - x_f)^2 + b(\\dot x_d - \\dot x_f)^2`, 1/m².
         lip_weight_velocity: Weight b of the squared end-velocity error, s²/m².
@@ -74,6 +82,7 @@ class WalkConfig:
     generator: str = "cart_table"
     lip_weight_position: float = 10.0
     lip_weight_velocity: float = 1.0
+    generator_params: Any = None
 
     def __post_init__(self) -> None:
         if self.com_height_m is not None:
@@ -105,11 +114,10 @@ class WalkConfig:
         check_range("height_transition_s", self.height_transition_s, 0.0, 5.0, unit="s")
         for name in ("dt_s", "tail_s", "stop_transition_s", "gravity_m_s2"):
             check_range(name, getattr(self, name), 0.0, low_open=True)
-        require(
-            self.generator in GENERATORS,
-            "generator",
-            f"got {self.generator!r}; allowed {', '.join(repr(g) for g in GENERATORS)}",
-        )
+        try:
+            _REGISTRY.check(self.generator)
+        except UnknownComponentError as err:
+            raise FieldError("generator", str(err)) from None
         for name in ("lip_weight_position", "lip_weight_velocity"):
             check_range(name, getattr(self, name), 0.0)
         require(

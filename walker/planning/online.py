@@ -4,22 +4,29 @@
 At every touchdown (one step cycle) it lands the step, plans the next three footsteps
 from the newest joystick command, and solves a new horizon that starts at the executing
 pattern's CoM position and velocity. Replanning reads as
-``(old pattern, t, new steps) -> new pattern``. ``config.generator`` picks the
-generator: the cart-table solve, to which an optional corrector (the multi-body ZMP
-correction, which needs MuJoCo) is applied, or the book's uncorrected 3D-LIP generator
-(:mod:`walker.planning.lip`), which uses the cart-table solve, uncorrected, for the
-transitions it cannot make (starting from standing, a stop announced one step ahead).
+``(old pattern, t, new steps) -> new pattern``. ``config.generator`` names the
+generator, a component (:mod:`walker.components.generator`) resolved through
+:data:`walker.components.registry.GENERATORS`: walker's own are the cart-table solve, to
+which an optional corrector (the multi-body ZMP correction, which needs MuJoCo) is
+applied, and the book's uncorrected 3D-LIP generator (:mod:`walker.planning.lip`),
+which uses the cart-table solve, uncorrected, for the transitions it cannot make
+(starting from standing, a stop announced one step ahead).
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
-from walker.planning import lip
+from walker.components.generator import (
+    Corrector,
+    GeneratorComponent,
+    GeneratorContext,
+    PatternRequest,
+)
+from walker.components.registry import GENERATORS
 from walker.planning.config import WalkConfig
 from walker.planning.footsteps import (
     ClippedStep,
@@ -33,11 +40,10 @@ from walker.planning.footsteps import (
     next_footstep_clipped,
     offset_footstep,
 )
-from walker.planning.pattern import Pattern, StartConstrainedSolver, solve_pattern
-from walker.planning.schedule import build_schedule, sample_schedule
+from walker.planning.pattern import Pattern
 
 HORIZON_STEPS = 3
-Corrector = Callable[[Pattern, StartConstrainedSolver], Pattern]
+__all__ = ["HORIZON_STEPS", "Corrector", "OnlinePlanner", "Regeneration"]
 
 
 @dataclass(frozen=True)
@@ -80,6 +86,9 @@ class OnlinePlanner:
         max_steps: Stop after this many steps (``None``: no limit).
         corrector: Applied to every new cart-table pattern (multi-body correction), or
             ``None``; never applied when ``config.generator`` is ``"lip"``.
+
+    Raises:
+        UnknownComponentError: No generator ``config.generator`` is installed.
     """
 
     def __init__(
@@ -100,6 +109,10 @@ class OnlinePlanner:
         self.first_swing: Side = first_swing
         self.max_steps = max_steps
         self.corrector = corrector
+        factory = GENERATORS.factory(config.generator)
+        self.generator: GeneratorComponent = factory(
+            config.generator_params, GeneratorContext(config, corrector)
+        )
         self.steps_taken = 0
         # A turn a step could not make is owed to the next one (see next_footstep_clipped).
         self.yaw_deficit_rad = 0.0
@@ -288,17 +301,8 @@ class OnlinePlanner:
         # between the feet, so the first step gets the initial double support, as from
         # standing, instead of one step's double support.
         landed = self.landed if steps and not self.stopped else None
-        lip_generator = self.config.generator == "lip"
-        if lip_generator and landed is not None and lip.uses_pendulum(landed, steps):
-            return lip.solve_lip_pattern(
-                t_s, self.left, self.right, landed, zmp_now, steps, self.config,
-                com_now, com_next, com_before,
-            )  # fmt: skip
-        schedule = build_schedule(t_s, self.left, self.right, landed, zmp_now, steps, self.config)
-        sampled = sample_schedule(schedule, self.config)
-        pattern, solver = solve_pattern(
-            schedule, sampled, self.config, com_now, com_next, com_before
+        return self.generator.solve(
+            PatternRequest(
+                t_s, self.left, self.right, landed, zmp_now, steps, com_now, com_next, com_before
+            )
         )
-        if self.corrector is not None and not lip_generator:
-            pattern = self.corrector(pattern, solver)
-        return pattern

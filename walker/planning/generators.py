@@ -1,0 +1,68 @@
+"""walker's own pattern generators as components (:mod:`walker.components.generator`).
+
+* ``cart_table``: Nishiwaki's tridiagonal solve of the cart-table ZMP equation
+  (:func:`~walker.planning.pattern.solve_pattern`), with the multi-body correction;
+* ``lip``: the book's 3D-LIP generator with walk primitives and modified foot placement
+  (:mod:`walker.planning.lip`), uncorrected; the transitions it cannot make (a start
+  from standing, a stop announced one step ahead) fall back to the uncorrected
+  cart-table solve.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from walker.components.generator import GeneratorContext, PatternRequest
+from walker.planning import lip
+from walker.planning.pattern import Pattern, solve_pattern
+from walker.planning.schedule import build_schedule, sample_schedule
+
+
+class CartTableGenerator:
+    """The cart-table generator (``cart_table``).
+
+    Args:
+        params: Unused (its parameters are the ``[walk]`` table's).
+        context: The walk and the multi-body corrector.
+    """
+
+    def __init__(self, params: Any, context: GeneratorContext) -> None:
+        self.config = context.config
+        self.corrector = context.corrector
+
+    def solve(self, request: PatternRequest) -> Pattern:
+        """The tridiagonal solve of the request's horizon, then the correction."""
+        r = request
+        schedule = build_schedule(
+            r.t_s, r.left, r.right, r.landed, r.zmp_now_xy, list(r.steps), self.config
+        )
+        sampled = sample_schedule(schedule, self.config)
+        pattern, solver = solve_pattern(
+            schedule, sampled, self.config, r.com_now_xy, r.com_next_xy, r.com_before_xy
+        )
+        if self.corrector is not None:
+            pattern = self.corrector(pattern, solver)
+        return pattern
+
+
+class LipGenerator:
+    """The book's 3D-LIP generator (``lip``), weights ``walk.lip_weight_*``.
+
+    Args:
+        params: Unused (its weights are the ``[walk]`` table's).
+        context: The walk (its corrector is not applied).
+    """
+
+    def __init__(self, params: Any, context: GeneratorContext) -> None:
+        self.config = context.config
+        self.transitions = CartTableGenerator(None, GeneratorContext(context.config, None))
+
+    def solve(self, request: PatternRequest) -> Pattern:
+        """The pendulum's horizon, or the uncorrected cart-table one for transitions."""
+        r = request
+        if r.landed is not None and lip.uses_pendulum(r.landed, list(r.steps)):
+            return lip.solve_lip_pattern(
+                r.t_s, r.left, r.right, r.landed, r.zmp_now_xy, list(r.steps), self.config,
+                r.com_now_xy, r.com_next_xy, r.com_before_xy,
+            )  # fmt: skip
+        return self.transitions.solve(r)
