@@ -509,15 +509,17 @@ def _parse_stabilizer(path: str, data: object) -> StabilizerGains:
     return gains if params is None else dataclasses.replace(gains, kind_params=params)
 
 
-def check_component(path: str, key: str, value: object) -> None:
+def check_component(path: str, key: str, value: object, where: str | None = None) -> None:
     """Raise a :class:`ScenarioError` unless ``value`` names an installed component for
-    the scenario key ``key`` (one of :data:`COMPONENT_KEYS`)."""
+    the scenario key ``key`` (one of :data:`COMPONENT_KEYS`); ``where`` is the key the
+    error names (default ``key``)."""
+    where = where or key
     if not isinstance(value, str):
-        raise ScenarioError(path, key, f"must be a string, got {_toml_type(value)}")
+        raise ScenarioError(path, where, f"must be a string, got {_toml_type(value)}")
     try:
         COMPONENT_KEYS[key].check(value)
     except UnknownComponentError as err:
-        raise ScenarioError(path, key, str(err)) from None
+        raise ScenarioError(path, where, str(err)) from None
 
 
 def _parse_command(

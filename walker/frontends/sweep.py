@@ -331,7 +331,7 @@ def load_sweep(path: str | os.PathLike[str]) -> Sweep:
         _check_key(path, f"axis[{i}].key", key, base)
         if key in COMPONENT_KEYS:
             for value in values:
-                check_component(path, f"axis[{i}].values", value)
+                check_component(path, key, value, f"axis[{i}].values")
         if key in fixed or key in (a[0] for a in axes):
             raise _error(path, f"axis[{i}].key", f"{key} is set twice")
         axes.append((key, values))
