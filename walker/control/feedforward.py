@@ -20,11 +20,7 @@ import copy
 import mujoco
 import numpy as np
 
-try:  # the gufunc behind np.linalg.solve, without its argument checks and errstate
-    from numpy.linalg._umath_linalg import solve1 as _solve1
-except ImportError:  # pragma: no cover - another numpy layout
-    _solve1 = None  # type: ignore[assignment,misc]
-
+from walker.control.fast_paths import solve_vector
 from walker.model import SIDES, RobotModel
 
 
@@ -73,11 +69,7 @@ class TorqueFeedforward:
                 continue
             J = self._jac
             mujoco.mj_jacSite(m, d, J[:3], J[3:], self.robot.sole_site[side])
-            A, b = J[:, self.base].T, w * base_wrench
-            wrench = _solve1(A, b, signature="dd->d") if _solve1 is not None else None
-            if wrench is None or not np.isfinite(wrench).all():
-                # np.linalg.solve's own result, or its LinAlgError for a singular J.
-                wrench = np.linalg.solve(A, b)
+            wrench = solve_vector(J[:, self.base].T, w * base_wrench)
             tau -= J[:, self.joints].T @ wrench
         return tau
 

@@ -18,9 +18,9 @@ import daqp
 import mink
 import mujoco
 import numpy as np
-from mink import constants as mink_constants
-from mink.configuration import _native as mink_native
 
+from walker.control import fast_paths
+from walker.control.fast_paths import mink_native
 from walker.control.vec import norm
 from walker.model import SIDES, SOLE_SITE, RobotModel
 
@@ -115,28 +115,14 @@ class LoopIk:
         self._dq_max = np.empty(self._nv)
         self._dq_min = np.empty(self._nv)
         # The fast path covers what this robot has: hinge limits, no ball joints, and
-        # mink's compiled Lie-group operations.
-        self._direct = (
-            solver == "daqp"
-            and limit.projection_matrix is not None
-            and len(limit._ball_qposadr) == 0
-            and mink_native is not None
-        )
+        # mink's compiled Lie-group operations (walker.control.fast_paths).
+        self._direct = solver == "daqp" and fast_paths.mink_direct_qp(limit)
         # Per task: its frame's id, Jacobian function and (persistent) pose rows.
-        data = self.configuration.data
         self._frames = []
-        for task in self.tasks:
-            kind = task.frame_type
-            frame_id = self.configuration._resolve_frame_id(task.frame_name, kind)
-            self._frames.append(
-                (
-                    task,
-                    frame_id,
-                    mink_constants.FRAME_TO_JAC_FUNC[kind],
-                    getattr(data, mink_constants.FRAME_TO_POS_ATTR[kind])[frame_id],
-                    getattr(data, mink_constants.FRAME_TO_XMAT_ATTR[kind])[frame_id],
-                )
-            )
+        if self._direct:
+            for task in self.tasks:
+                rows = fast_paths.frame_rows(self.configuration, task.frame_name, task.frame_type)
+                self._frames.append((task, *rows))
         self._jac_world = np.empty((6, self._nv))
 
     def _solve_daqp(self, dt_s: float, damping: float) -> np.ndarray:
@@ -160,7 +146,7 @@ class LoopIk:
             error = mink_native.se3_rminus(target, frame)
             T_tb = mink_native.se3_inverse_multiply(target, frame)
             jacobian = -mink_native.se3_jlog(T_tb) @ jac_local
-            weighted_jacobian, weighted_error, mu = task._weighted_residual(error, jacobian)
+            weighted_jacobian, weighted_error, mu = fast_paths.weighted(task, error, jacobian)
             jacobians.append(weighted_jacobian)
             errors.append(weighted_error)
             mu_total += mu
