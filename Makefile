@@ -6,10 +6,14 @@ SCENARIO ?= scenarios/forward.toml
 
 .PHONY: run test test-robots lint soak bench clean baselines mutate
 
-$(BIN)/walker: pyproject.toml
+$(BIN)/walker: pyproject.toml examples/ankle_zmp_stabilizer/pyproject.toml
 	test -d $(VENV) || $(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
 	$(BIN)/pip install --quiet -e '.[test,robots]'
+	# The example stabilizer package, a plugin installed as a user installs theirs: the
+	# tests run it through walker run, walker sweep and its own baselines
+	# (tests/sim/test_example_stabilizer.py). --no-deps: its "walker" is the line above.
+	$(BIN)/pip install --quiet --no-deps -e examples/ankle_zmp_stabilizer
 	touch $(BIN)/walker
 
 run: $(BIN)/walker

@@ -35,13 +35,13 @@ def toml_value(value: Any) -> str:
     raise TypeError(f"cannot write {value!r} to TOML")
 
 
-def _table_lines(name: str, table: dict[str, Any]) -> list[str]:
+def table_lines(name: str, table: dict[str, Any]) -> list[str]:
     """``[name]`` with its values, then its sub-tables as ``[name.sub]``."""
     lines = ["", f"[{name}]"]
     lines += [f"{k} = {toml_value(v)}" for k, v in table.items() if not isinstance(v, dict)]
     for k, v in table.items():
         if isinstance(v, dict):
-            lines += _table_lines(f"{name}.{k}", v)
+            lines += table_lines(f"{name}.{k}", v)
     return lines
 
 
@@ -60,7 +60,7 @@ def dump_scenario(data: dict[str, Any], header: Sequence[str] = ()) -> str:
             lines.append(f"{key} = {toml_value(value)}")
     for key, value in data.items():
         if isinstance(value, dict):
-            lines += _table_lines(key, value)
+            lines += table_lines(key, value)
     for key, value in data.items():
         if isinstance(value, list) and any(isinstance(v, dict) for v in value):
             for entry in value:

@@ -30,7 +30,7 @@ import walker
 from walker.control.episode import Push
 from walker.control.records import ControlPeriod, EpisodeEnd
 from walker.planning.footsteps import WalkParameters
-from walker.scenario_toml import toml_value
+from walker.scenario_toml import table_lines, toml_value
 
 if TYPE_CHECKING:
     import mujoco
@@ -189,8 +189,7 @@ class DriveRecorder:
             f"robot = {toml_value(o.robot)}",
         ]
         for table, values in (("walk", o.walk), ("stabilizer", o.stabilizer)):
-            lines += ["", f"[{table}]"]
-            lines += [f"{k} = {toml_value(v)}" for k, v in (values or {}).items()]
+            lines += table_lines(table, dict(values or {}))  # a component's table nested
         lines += ["", "[expect]", "no_fall = true", *self._expect_comments(metrics)]
         for c in self.commands:
             lines += ["", f"[[command]]  # period {c.period}, t = {c.period * self.dt_s:.3f} s"]
