@@ -33,11 +33,13 @@ class IkResult:
         q_joints: The 12 leg joint references, in ``RobotModel.joint_names`` order.
         com_world: CoM of the IK configuration (the planned multi-body CoM), (3,).
         error_m: Largest position error among the pelvis and sole targets.
+        iterations: QP iterations this solve took.
     """
 
     q_joints: np.ndarray
     com_world: np.ndarray
     error_m: float
+    iterations: int = 1
 
 
 def _se3(
@@ -50,6 +52,10 @@ def _se3(
     return mink.SE3(wxyz_xyz=wxyz_xyz)
 
 
+RETRY_ERROR_M = 0.005
+"""An IK error above this after the warm-started iterations earns more iterations, m."""
+MAX_EXTRA_ITERATIONS = 8
+"""At most this many more iterations a period."""
 DAMPING = 1e-8
 """mink's Levenberg-Marquardt damping on every dof."""
 
@@ -83,12 +89,25 @@ class LoopIk:
         robot: The robot model (IK runs on its own copy of the model's data).
         iterations: QP iterations per control period (warm-started).
         solver: QP solver name for mink.
+        retry_error_m: Above this IK error, more iterations follow.
+        max_extra_iterations: At most this many more a period.
     """
 
-    def __init__(self, robot: RobotModel, iterations: int = 2, solver: str = "daqp") -> None:
+    def __init__(
+        self,
+        robot: RobotModel,
+        iterations: int = 2,
+        solver: str = "daqp",
+        retry_error_m: float = RETRY_ERROR_M,
+        max_extra_iterations: int = MAX_EXTRA_ITERATIONS,
+    ) -> None:
         self.robot = robot
         self.iterations = iterations
         self.solver = solver
+        self.retry_error_m = retry_error_m
+        self.max_extra_iterations = max_extra_iterations
+        self.extra_iterations = 0
+        """Iterations beyond ``iterations`` so far (the cost of holding the targets)."""
         self.configuration = mink.Configuration(robot.model)
         data = mujoco.MjData(robot.model)
         robot.reset_home(data)
@@ -201,21 +220,42 @@ class LoopIk:
             _write_pose(target.wxyz_xyz, pose, pose[3], roll, pitch)
         config = self.configuration
         for _ in range(self.iterations):
-            velocity = (
-                self._solve_daqp(dt_s, DAMPING)
-                if self._direct
-                else mink.solve_ik(
-                    config, self.tasks, dt_s, self.solver, damping=DAMPING, limits=self.limits
-                )
-            )
-            config.integrate_inplace(velocity, dt_s)
+            self._iterate(dt_s)
+        error = self._error(pelvis_world, soles)
+        # Near a stretched leg one warm-started iteration can lose the target; where it
+        # is off by more than retry_error_m, iterate again (a few periods a run; at
+        # 2-4 mm the HRP-2L's marginal push_swing_side survival turned into a fall).
+        extra = 0
+        while error > self.retry_error_m and extra < self.max_extra_iterations:
+            self._iterate(dt_s)
+            error = self._error(pelvis_world, soles)
+            extra += 1
+        self.extra_iterations += extra
         data = config.data
-        error = norm(data.xpos[self.robot.pelvis_body] - pelvis_world)
-        for side in SIDES:
-            site = self.robot.sole_site[side]
-            error = max(error, norm(data.site_xpos[site] - soles[side][:3]))
         return IkResult(
             config.q[self.robot.joint_qpos].copy(),
             data.subtree_com[self.robot.pelvis_body].copy(),
             error,
+            self.iterations + extra,
         )
+
+    def _iterate(self, dt_s: float) -> None:
+        """One QP step of mink's, integrated into the configuration."""
+        config = self.configuration
+        velocity = (
+            self._solve_daqp(dt_s, DAMPING)
+            if self._direct
+            else mink.solve_ik(
+                config, self.tasks, dt_s, self.solver, damping=DAMPING, limits=self.limits
+            )
+        )
+        config.integrate_inplace(velocity, dt_s)
+
+    def _error(self, pelvis_world: np.ndarray, soles: dict[str, np.ndarray]) -> float:
+        """Largest position error of the pelvis and the soles, m."""
+        data = self.configuration.data
+        error = norm(data.xpos[self.robot.pelvis_body] - pelvis_world)
+        for side in SIDES:
+            site = self.robot.sole_site[side]
+            error = max(error, norm(data.site_xpos[site] - soles[side][:3]))
+        return error
