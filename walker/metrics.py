@@ -74,6 +74,7 @@ class StateSeries:
         com_planned_xy: Planned CoM, (N, 2), m.
         contact: Whether each foot (left, right) is in contact, (N, 2).
         soles: Measured sole x, y (m) and yaw (rad) per foot (left, right), (N, 2, 3).
+        feet_touching: Whether the two soles touch each other, (N,).
     """
 
     t_s: np.ndarray
@@ -84,6 +85,7 @@ class StateSeries:
     com_planned_xy: np.ndarray
     contact: np.ndarray
     soles: np.ndarray
+    feet_touching: np.ndarray | None = None
 
     @classmethod
     def from_records(cls, records: Sequence[ControlPeriod]) -> StateSeries:
@@ -108,6 +110,7 @@ class StateSeries:
             com_planned_xy=np.array([r.p_world_com_planned[:2] for r in records]).reshape(n, 2),
             contact=np.array([[r.in_contact(s) for s in _FEET] for r in records]).reshape(n, 2),
             soles=soles,
+            feet_touching=np.array([r.feet_touching for r in records], dtype=bool),
         )
 
     @classmethod
@@ -132,6 +135,8 @@ class StateSeries:
             com_planned_xy=state_array(states, "com_planned", 2),
             contact=contact,
             soles=soles,
+            # Logs from before the soles could touch have no such field: never.
+            feet_touching=np.array([bool(s.get("feet_touching", False)) for s in states]),
         )
 
 
@@ -152,6 +157,7 @@ class RunMetrics:
         sim_time_s: Time of the last state, s.
         samples: Number of states.
         contact_samples: Number of states with a measured ZMP (a foot on the ground).
+        foot_contacts: Times the soles came into contact with each other.
     """
 
     zmp_error_rms_mm: float
@@ -164,6 +170,7 @@ class RunMetrics:
     sim_time_s: float
     samples: int
     contact_samples: int
+    foot_contacts: int = 0
 
     def as_dict(self) -> dict[str, float | int | None]:
         """The fields as plain Python numbers, with NaN as ``None`` so it dumps as JSON."""
@@ -244,4 +251,13 @@ def compute_metrics(series: StateSeries, sole_size_m: Sequence[float]) -> RunMet
         sim_time_s=float(series.t_s[-1]) if n else math.nan,
         samples=n,
         contact_samples=int(np.count_nonzero(has_zmp)),
+        foot_contacts=foot_contact_onsets(series.feet_touching),
     )
+
+
+def foot_contact_onsets(touching: np.ndarray | None) -> int:
+    """How many times the soles came into contact (a period touching after one not)."""
+    if touching is None or len(touching) == 0:
+        return 0
+    t = np.asarray(touching, dtype=bool)
+    return int(t[0]) + int(np.count_nonzero(t[1:] & ~t[:-1]))

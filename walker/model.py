@@ -31,6 +31,7 @@ from walker.robots.builder import (
     COM_SENSOR,
     COM_VEL_SENSOR,
     CONTACT_SENSOR,
+    FEET_CONTACT_SENSOR,
     FORCE_SENSOR,
     FT_SITE,
     GYRO_SENSOR,
@@ -237,6 +238,7 @@ class RobotModel:
                     COM_VEL_SENSOR,
                     GYRO_SENSOR,
                     ACCEL_SENSOR,
+                    FEET_CONTACT_SENSOR,
                 )
             }
             self.home_key = m.key(HOME_KEY).id

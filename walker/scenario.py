@@ -64,6 +64,7 @@ METRICS: tuple[str, ...] = (
     "distance_m",
     "distance_error_ratio",
     "sim_time_s",
+    "foot_contacts",
 )
 """Run metrics an ``[expect]`` table may bound, as ``<metric>_max`` or ``<metric>_min``."""
 

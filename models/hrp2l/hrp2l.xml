@@ -138,11 +138,6 @@
     </body>
   </worldbody>
 
-  <contact>
-    <!-- The soles may overlap in a tight turn; they must never push each other. -->
-    <exclude body1="left_foot" body2="right_foot"/>
-  </contact>
-
   <actuator>
     <position name="left_hip_yaw" joint="left_hip_yaw" class="hip_yaw"/>
     <position name="left_hip_roll" joint="left_hip_roll" class="hip_roll"/>

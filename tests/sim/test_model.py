@@ -139,21 +139,19 @@ def overlapping_feet(model: mujoco.MjModel) -> mujoco.MjData:
     return data
 
 
-def test_the_feet_cannot_collide(robot: RobotModel) -> None:
+def test_the_feet_collide_and_the_sensor_sees_it(robot: RobotModel) -> None:
+    """No exclude between the feet: overlapping soles touch, and ``feet_contact`` says so."""
     m = robot.model
-    left_foot, right_foot = robot.foot_body["left"], robot.foot_body["right"]
-    pairs = {(int(s) >> 16, int(s) & 0xFFFF) for s in m.exclude_signature}
-    assert (min(left_foot, right_foot), max(left_foot, right_foot)) in pairs
+    assert m.nexclude == 0
     d = overlapping_feet(m)
     left, right = (d.geom_xpos[m.geom(f"{s}_sole").id] for s in SIDES)
     assert np.linalg.norm(left - right) < 0.05  # the soles do overlap
-    assert sole_contacts(m, d) == 0
-    # Without the exclude, the same pose collides: the test would catch its removal.
-    xml = (robot.path.parent / "hrp2l.xml").read_text()
-    start = xml.index("<exclude")
-    stripped = xml[:start] + xml[xml.index("/>", start) + 2 :]
-    bare = mujoco.MjModel.from_xml_string(stripped)
-    assert sole_contacts(bare, overlapping_feet(bare)) > 0
+    assert sole_contacts(m, d) > 0
+    mujoco.mj_forward(m, d)
+    assert robot.sensor_data(d, "feet_contact")[0] > 0
+    home = mujoco.MjData(m)
+    robot.reset_home(home)
+    assert robot.sensor_data(home, "feet_contact")[0] == 0
 
 
 @pytest.fixture(scope="module")

@@ -31,7 +31,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from walker.planning.config import WalkConfig
-from walker.planning.footsteps import Footstep, Side
+from walker.planning.footsteps import Footstep, Side, StepLimits
 from walker.planning.pattern import Pattern, StartConstrainedSolver
 
 Corrector = Callable[[Pattern, StartConstrainedSolver], Pattern]
@@ -67,6 +67,8 @@ class PatternRequest:
         com_now_xy: The CoM at sample 0, shape (2,), m.
         com_next_xy: The CoM at sample 1, shape (2,), m.
         com_before_xy: The CoM one sample before ``t_s``, shape (2,), m; ``None`` at rest.
+        limits: The robot's step limits: its soles and their clearance, which every
+            swing keeps from the support sole (``None``: the swing is not checked).
     """
 
     t_s: float
@@ -78,6 +80,7 @@ class PatternRequest:
     com_now_xy: np.ndarray
     com_next_xy: np.ndarray
     com_before_xy: np.ndarray | None
+    limits: StepLimits | None = None
 
 
 @runtime_checkable

@@ -124,6 +124,8 @@ class ControlPeriod:
         q_ref_rad: Their references from IK and the stabilizer, rad.
         tau_nm: The actuator torques, N m.
         regeneration: The pattern regeneration made in this period, or ``None``.
+        feet_touching: The two soles are in contact with each other (MuJoCo's
+            ``contact`` sensor between the sole geoms).
     """
 
     t_s: float
@@ -143,6 +145,7 @@ class ControlPeriod:
     q_ref_rad: np.ndarray
     tau_nm: np.ndarray
     regeneration: Regeneration | None
+    feet_touching: bool = False
 
     @property
     def zmp_measured_xy(self) -> np.ndarray | None:

@@ -52,7 +52,7 @@ from walker.control.targets import (
     support_weights,
 )
 from walker.errors import ConfigError
-from walker.model import COM_SENSOR, COM_VEL_SENSOR, SIDES, RobotModel
+from walker.model import COM_SENSOR, COM_VEL_SENSOR, FEET_CONTACT_SENSOR, SIDES, RobotModel
 from walker.planning.config import WalkConfig
 from walker.planning.footsteps import Side, StepLimits, WalkParameters, stance_footsteps
 from walker.planning.geometry import support_polygon
@@ -203,6 +203,7 @@ class WalkingSimulation:
             robot, self.loop.swing_correction_s, gains.ankle_reach_m
         )
         self.feedforward = TorqueFeedforward(robot.legs) if self.loop.torque_feedforward else None
+        self._feet_contact_adr = robot.sensor[FEET_CONTACT_SENSOR][0]
         self.weight_n = robot.total_mass_kg * float(-self.model.opt.gravity[2])
         self.joint_residual = np.zeros(len(robot.joint_names))
         # Indices of the ankle joints in the leg joints, where the stabilizer's offsets go.
@@ -542,6 +543,7 @@ class WalkingSimulation:
             q_ref_rad=q_ref,
             tau_nm=d.actuator_force[robot.actuator].copy(),
             regeneration=regeneration,
+            feet_touching=bool(d.sensordata[self._feet_contact_adr] > 0.0),
         )
 
     # ------------------------------------------------------------------ checks

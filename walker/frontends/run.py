@@ -77,6 +77,9 @@ class RunResult:
         steps: Footsteps that landed.
         max_step_offset_m: Largest capture-point step adjustment, m.
         ik_error_max_mm: Largest IK task error over the run, mm.
+        ik_extra_iterations: IK iterations beyond the loop's one a period, taken where
+            the error after it exceeded 5 mm (near a stretched leg), over the run.
+        foot_contacts: Times the soles touched each other (a ``foot_contact`` event).
         regeneration_ms_median: Median wall time of a pattern regeneration, ms.
         log: The MCAP log written.
         expectations: The checked ``[expect]`` entries.
@@ -105,6 +108,8 @@ class RunResult:
     expectations: tuple[ExpectationResult, ...] = ()
     stabilizer: bool = True
     warnings: dict[str, int] = field(default_factory=dict)
+    ik_extra_iterations: int = 0
+    foot_contacts: int = 0
 
     def as_dict(self) -> dict[str, Any]:
         """Plain JSON-ready values; NaN becomes ``None``."""
@@ -337,4 +342,6 @@ def _result(
         expectations=tuple(checked),
         stabilizer=sim.closed_loop,
         warnings=sim.warnings(),
+        ik_extra_iterations=sim.ik.extra_iterations,
+        foot_contacts=measured.foot_contacts,
     )

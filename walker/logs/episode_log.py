@@ -131,6 +131,7 @@ def state_message(record: ControlPeriod) -> dict[str, Any]:
             "quat_wxyz": record.quat_wxyz_world_pelvis.tolist(),
         },
         "ik_error_m": record.ik_error_m,
+        "feet_touching": record.feet_touching,
     }
 
 
@@ -173,6 +174,7 @@ class EpisodeLog:
         self._data = data
         self.bodies = robot_bodies(robot)
         self.joint_names = robot.joint_names
+        self._feet_touching = False
         self.body_names = [robot.model.body(b).name for b in self.bodies]
         self._tf = FrameTransformsBuffer("world", self.body_names)
         self.geoms = robot_geoms(robot)
@@ -231,6 +233,9 @@ class EpisodeLog:
     ) -> None:
         w, t = self.writer, record.t_s
         w.state(state_message(record))
+        if record.feet_touching and not self._feet_touching:
+            w.event(t, "foot_contact", "the soles touch each other")
+        self._feet_touching = record.feet_touching
         w.joints(t, self.joint_names, record.q_rad, record.q_ref_rad, record.tau_nm)
         regeneration = record.regeneration
         if regeneration is not None:

@@ -134,6 +134,10 @@ STATE_SCHEMA: dict[str, Any] = {
             "type": "number",
             "description": "largest pelvis or sole target error of the IK solve, m",
         },
+        "feet_touching": {
+            "type": "boolean",
+            "description": "whether the two soles touch each other",
+        },
     },
     "required": [*STATE_REQUIRED_FIELDS, "has_zmp_measured", "has_zmp_ft"],
     "additionalProperties": False,

@@ -36,7 +36,7 @@ class CartTableGenerator:
         schedule = build_schedule(
             r.t_s, r.left, r.right, r.landed, r.zmp_now_xy, list(r.steps), self.config
         )
-        sampled = sample_schedule(schedule, self.config)
+        sampled = sample_schedule(schedule, self.config, r.limits)
         pattern, solver = solve_pattern(
             schedule, sampled, self.config, r.com_now_xy, r.com_next_xy, r.com_before_xy
         )

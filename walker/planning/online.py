@@ -303,6 +303,15 @@ class OnlinePlanner:
         landed = self.landed if steps and not self.stopped else None
         return self.generator.solve(
             PatternRequest(
-                t_s, self.left, self.right, landed, zmp_now, steps, com_now, com_next, com_before
-            )
+                t_s,
+                self.left,
+                self.right,
+                landed,
+                zmp_now,
+                steps,
+                com_now,
+                com_next,
+                com_before,
+                self.limits,
+            )  # fmt: skip
         )

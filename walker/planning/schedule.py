@@ -15,8 +15,8 @@ from typing import Literal
 import numpy as np
 
 from walker.planning.config import WalkConfig
-from walker.planning.footsteps import Footstep, Side, other_side
-from walker.planning.swing import swing_trajectory
+from walker.planning.footsteps import Footstep, Side, StepLimits, other_side
+from walker.planning.swing import clear_swing_trajectory, swing_trajectory
 
 SUPPORT_DOUBLE, SUPPORT_LEFT, SUPPORT_RIGHT = 0, 1, 2
 SUPPORT_NAMES = ("double", "left", "right")
@@ -171,8 +171,15 @@ class SampledSchedule:
     support: np.ndarray
 
 
-def sample_schedule(schedule: Schedule, config: WalkConfig) -> SampledSchedule:
-    """Sample the reference ZMP and the sole poses at every ``config.dt_s``."""
+def sample_schedule(
+    schedule: Schedule, config: WalkConfig, limits: StepLimits | None = None
+) -> SampledSchedule:
+    """Sample the reference ZMP and the sole poses at every ``config.dt_s``.
+
+    With ``limits``, every swing is kept ``limits.sole_clearance_m`` clear of the
+    support sole along its whole path (:func:`~walker.planning.swing.clear_swing_trajectory`),
+    not only where it lands.
+    """
     t0 = schedule.phases[0].t_start_s
     n = config.samples(schedule.t_end_s - t0) + 1
     t = t0 + config.dt_s * np.arange(n)
@@ -192,8 +199,14 @@ def sample_schedule(schedule: Schedule, config: WalkConfig) -> SampledSchedule:
             assert phase.support is not None and phase.swing_target is not None
             swing = other_side(phase.support)
             start = phase.left if swing == "left" else phase.right
-            feet[swing][i0:i1] = swing_trajectory(
-                start, phase.swing_target, u, config.step_height_m
-            )
+            if limits is None:
+                feet[swing][i0:i1] = swing_trajectory(
+                    start, phase.swing_target, u, config.step_height_m
+                )
+            else:
+                stance = phase.left if swing == "right" else phase.right
+                feet[swing][i0:i1] = clear_swing_trajectory(
+                    start, phase.swing_target, stance, u, config.step_height_m, limits
+                )
             support[i0:i1] = SUPPORT_LEFT if phase.support == "left" else SUPPORT_RIGHT
     return SampledSchedule(t, zmp, feet["left"], feet["right"], support)

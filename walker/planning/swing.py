@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 
-from walker.planning.footsteps import Footstep
+from walker.planning.footsteps import Footstep, Side, StepLimits, sole_separation_m
 
 
 def quintic_blend(s: np.ndarray) -> np.ndarray:
@@ -57,3 +57,105 @@ def swing_trajectory(start: Footstep, end: Footstep, s: np.ndarray, height_m: fl
     out[:, 2] = height_profile(s, height_m)
     out[:, 3] = start.yaw_rad + h * wrap_angle(end.yaw_rad - start.yaw_rad)
     return out
+
+
+def _separation_lower_bound_m(
+    path: np.ndarray, support: Footstep, limits: StepLimits
+) -> np.ndarray:
+    """A cheap lower bound of the plan-view sole separation along a path, shape (N,).
+
+    The separating axes of the support sole: the swing sole's centre in the support
+    frame, minus both half-extents along each axis (a sole turned by psi reaches
+    :math:`(L/2)|\\cos\\psi| + (W/2)|\\sin\\psi|` along x and
+    :math:`(L/2)|\\sin\\psi| + (W/2)|\\cos\\psi|` along y).
+    """
+    c, s = math.cos(support.yaw_rad), math.sin(support.yaw_rad)
+    dx, dy = path[:, 0] - support.x_m, path[:, 1] - support.y_m
+    x_local, y_local = c * dx + s * dy, -s * dx + c * dy
+    psi = path[:, 3] - support.yaw_rad
+    half_l, half_w = 0.5 * limits.sole_length_m, 0.5 * limits.sole_width_m
+    cos_p, sin_p = np.abs(np.cos(psi)), np.abs(np.sin(psi))
+    gap_x = np.abs(x_local) - half_l - (half_l * cos_p + half_w * sin_p)
+    gap_y = np.abs(y_local) - half_w - (half_l * sin_p + half_w * cos_p)
+    return np.maximum(gap_x, gap_y)
+
+
+def _min_separation_m(path: np.ndarray, support: Footstep, limits: StepLimits) -> tuple[float, int]:
+    """The least plan-view separation of the swing sole from the support sole (m), and
+    the sample where it is."""
+    bound = _separation_lower_bound_m(path, support, limits)
+    close = np.flatnonzero(bound < limits.sole_clearance_m)
+    if close.size == 0:
+        return float(np.min(bound)), int(np.argmin(bound))
+    side: Side = "left" if support.side == "right" else "right"
+    gaps = [
+        sole_separation_m(
+            Footstep(side, float(path[i, 0]), float(path[i, 1]), float(path[i, 3])),
+            support,
+            limits,
+        )
+        for i in close
+    ]
+    k = int(np.argmin(gaps))
+    return gaps[k], int(close[k])
+
+
+CLEARANCE_BULGE_ITERATIONS = 8
+"""Tries at widening a swing's outward bulge until it clears the support sole."""
+
+
+def clear_swing_trajectory(
+    start: Footstep,
+    end: Footstep,
+    support: Footstep,
+    s: np.ndarray,
+    height_m: float,
+    limits: StepLimits,
+) -> np.ndarray:
+    """:func:`swing_trajectory`, bulged outward where it would pass the support sole
+    closer than ``limits.sole_clearance_m``.
+
+    Lift-off and landing are clear of the support sole (the footstep planner sees to
+    that), but the blend between them can cut the corner of a turn. The bulge is
+    :math:`b(s) = a \\cdot 64 s^3 (1 - s)^3` along the support sole's outward lateral
+    axis (the swing foot's side of it), zero in position, velocity and acceleration at
+    lift-off and touchdown like the height; ``a`` grows until the swing clears.
+
+    Args:
+        start: Pose at lift-off.
+        end: Pose at touchdown.
+        support: The support sole during the swing.
+        s: Swing phase samples in [0, 1], shape (N,).
+        height_m: Clearance at mid-swing.
+        limits: The soles' size and the clearance.
+
+    Returns:
+        Shape (N, 4): x, y, z of the sole centre and yaw.
+    """
+    path = swing_trajectory(start, end, s, height_m)
+    if len(s) == 0:
+        return path
+    # Where the sole is checked: the samples, and a fine grid (the samples of a short
+    # swing may straddle its closest point).
+    s_grid = np.unique(np.concatenate([np.linspace(0.0, 1.0, 81), s]))
+    grid = swing_trajectory(start, end, s_grid, height_m)
+    # Lift-off and landing are the footstep planner's (clear to its round-off): the
+    # bulge, zero there, serves the path between.
+    clearance = limits.sole_clearance_m - 1e-7
+    gap, at = _min_separation_m(grid[1:-1], support, limits)
+    if gap >= clearance:
+        return path
+    outward = 1.0 if start.side == "left" else -1.0
+    direction = outward * np.array([-math.sin(support.yaw_rad), math.cos(support.yaw_rad)])
+    profile = height_profile(s_grid, 1.0)
+    amplitude = 0.0
+    for _ in range(CLEARANCE_BULGE_ITERATIONS):
+        # The gap grows about as fast as the bulge where it is smallest.
+        amplitude += (clearance - gap) / max(float(profile[1 + at]), 0.05) + 1e-4
+        bulged = grid.copy()
+        bulged[:, :2] += (amplitude * profile)[:, None] * direction
+        gap, at = _min_separation_m(bulged[1:-1], support, limits)
+        if gap >= clearance:
+            break
+    path[:, :2] += (amplitude * height_profile(s, 1.0))[:, None] * direction
+    return path

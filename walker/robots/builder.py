@@ -49,6 +49,8 @@ COM_VEL_SENSOR = "com_vel"
 GYRO_SENSOR = "imu_gyro"
 ACCEL_SENSOR = "imu_accel"
 QUAT_SENSOR = "imu_quat"
+FEET_CONTACT_SENSOR = "feet_contact"
+"""Whether the two soles touch each other: a ``contact`` sensor between them."""
 HOME_KEY = "home"
 FLOOR_GEOM = "floor"
 ROBOTS_EXTRA = "pip install -e '.[robots]'"
@@ -68,6 +70,7 @@ VISUAL_GROUP, COLLISION_GROUP = 2, 3
 
 # Contact sensor encoding (MuJoCo's mjtConDataField bits and mjtConReduce).
 _CONTACT_DATA = 1 | 2 | 4 | 16  # found, force, torque, pos
+_CONTACT_FOUND = 1
 _REDUCE_NETFORCE = 3
 
 
@@ -334,6 +337,16 @@ def _add_robot_elements(description: RobotDescription, spec: mujoco.MjSpec) -> N
         sensor = spec.add_sensor(name=name, type=kind, objtype=objtype, objname=objname)
         if kind == mujoco.mjtSensor.mjSENS_CONTACT:
             sensor.intprm = [_CONTACT_DATA, _REDUCE_NETFORCE, 1]
+    if FEET_CONTACT_SENSOR not in sensors:
+        sensor = spec.add_sensor(
+            name=FEET_CONTACT_SENSOR,
+            type=mujoco.mjtSensor.mjSENS_CONTACT,
+            objtype=geom,
+            objname=SOLE_GEOM["left"],
+            reftype=geom,
+            refname=SOLE_GEOM["right"],
+        )
+        sensor.intprm = [_CONTACT_FOUND, 0, 1]
 
 
 def _home_keyframe(description: RobotDescription, model: mujoco.MjModel) -> np.ndarray:
