@@ -1,0 +1,238 @@
+"""The sweep file: its TOML read and checked, and every case's scenario text built
+(:class:`Sweep`, :class:`Case`, the per-case seed, the digest)."""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import math
+import os
+import re
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from walker.errors import FieldError, WalkerError
+from walker.frontends.sweep.keys import apply_overrides, check_key, flatten_table, sweep_error
+from walker.scenario_toml import dump_scenario
+
+_SWEEP_KEYS = ("name", "description", "base", "seed", "set", "axis", "random_joystick")
+_JOYSTICK_KEYS = (
+    "runs", "duration_s", "sx_m", "sy_m", "stheta_deg", "stop_probability", "interval_s",
+)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class Case:
+    """One run of a sweep.
+
+    Attributes:
+        index: Position in the sweep, from 0.
+        seed: The case's seed (the scenario's ``seed``, and the random joystick's).
+        params: The axis values (and ``run`` for random campaigns), by dotted key.
+        text: The complete scenario TOML.
+    """
+
+    index: int
+    seed: int
+    params: dict[str, Any]
+    text: str
+
+
+@dataclass(frozen=True)
+class Sweep:
+    """A parsed sweep file: its cases and what the summary needs to know.
+
+    Attributes:
+        name: The sweep's name (the file's stem unless ``name`` is given).
+        path: The sweep file.
+        seed: The sweep seed.
+        axes: ``(dotted key, values)`` in file order.
+        cases: Every case, by index.
+        random: The random joystick, or ``None``.
+    """
+
+    name: str
+    path: str
+    seed: int
+    axes: tuple[tuple[str, tuple[Any, ...]], ...]
+    cases: tuple[Case, ...]
+    random: Any = None
+    digest: str = field(default="", compare=False)
+
+
+def case_seed(sweep_seed: int, index: int) -> int:
+    """The seed of case ``index``: independent of workers, backend and order."""
+    return int(np.random.SeedSequence([sweep_seed, index]).generate_state(1)[0])
+
+
+def _axis_values(path: str, i: int, entry: object) -> tuple[str, tuple[Any, ...]]:
+    where = f"axis[{i}]"
+    if not isinstance(entry, dict):
+        raise sweep_error(path, where, "must be a table: [[axis]] with key and values")
+    unknown = set(entry) - {"key", "values", "range"}
+    if unknown:
+        raise sweep_error(
+            path, f"{where}.{sorted(unknown)[0]}", "unknown key; allowed: key, values, range"
+        )
+    key = entry.get("key")
+    if not isinstance(key, str) or not key:
+        raise sweep_error(path, f"{where}.key", 'must be a dotted scenario key, e.g. "walk.dt_s"')
+    if ("values" in entry) == ("range" in entry):
+        raise sweep_error(
+            path, where, "give exactly one of values = [...] or range = [start, stop, step]"
+        )
+    if "values" in entry:
+        values = entry["values"]
+        if not isinstance(values, list) or not values:
+            raise sweep_error(path, f"{where}.values", "must be a non-empty array")
+        return key, tuple(values)
+    r = entry["range"]
+    if (
+        not isinstance(r, list) or len(r) != 3
+        or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in r)
+        or r[2] <= 0 or r[1] < r[0]
+    ):  # fmt: skip
+        raise sweep_error(
+            path, f"{where}.range", f"must be [start, stop, step], step > 0, got {r!r}"
+        )
+    n = int(math.floor((r[1] - r[0]) / r[2] + 1e-9)) + 1
+    return key, tuple(round(r[0] + k * r[2], 9) for k in range(n))
+
+
+def _random_joystick(path: str, data: object) -> Any:
+    from walker.frontends.random_joystick import RandomJoystick
+
+    if not isinstance(data, dict):
+        raise sweep_error(path, "random_joystick", "must be a table")
+    kwargs: dict[str, Any] = {}
+    for key, value in data.items():
+        where = f"random_joystick.{key}"
+        if key not in _JOYSTICK_KEYS:
+            raise sweep_error(path, where, f"unknown key; allowed: {', '.join(_JOYSTICK_KEYS)}")
+        if key == "runs":
+            if isinstance(value, bool) or not isinstance(value, int):
+                raise sweep_error(path, where, f"must be an integer, got {value!r}")
+        elif key in ("duration_s", "stop_probability"):
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise sweep_error(path, where, f"must be a number, got {value!r}")
+            value = float(value)
+        else:
+            if (
+                not isinstance(value, list) or len(value) != 2
+                or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in value)
+            ):  # fmt: skip
+                raise sweep_error(path, where, f"must be [min, max], got {value!r}")
+            value = (float(value[0]), float(value[1]))
+        kwargs[key] = value
+    try:
+        return RandomJoystick(**kwargs)
+    except FieldError as err:
+        raise sweep_error(path, f"random_joystick.{err.key}", err.message) from None
+
+
+def load_sweep(path: str | os.PathLike[str]) -> Sweep:
+    """Read a sweep file and build every case's scenario text.
+
+    Raises:
+        ScenarioError: The file, its base, a key or a range is invalid (exit code 2).
+    """
+    from walker.frontends.random_joystick import command_table, random_commands
+    from walker.scenario import COMPONENT_KEYS, check_component, parse_scenario
+
+    path = os.fspath(path)
+    if not os.path.isfile(path):
+        raise sweep_error(path, None, "no such file; expected a sweep .toml file")
+    try:
+        with open(path, "rb") as f:
+            data = tomllib.load(f)
+    except tomllib.TOMLDecodeError as err:
+        raise sweep_error(path, None, f"invalid TOML: {err}") from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise sweep_error(path, None, f"cannot read: {err}") from None
+    for key in data:
+        if key not in _SWEEP_KEYS:
+            raise sweep_error(path, key, f"unknown key; allowed: {', '.join(_SWEEP_KEYS)}")
+    base_value = data.get("base")
+    if isinstance(base_value, str):
+        base_path = Path(path).parent / base_value
+        if not base_path.is_file():
+            raise sweep_error(path, "base", f"no scenario file {base_path}")
+        base_text = base_path.read_text(encoding="utf-8")
+        base_where = str(base_path)
+    elif isinstance(base_value, dict):
+        base_text = dump_scenario(base_value)
+        base_where = f"{path} [base]"
+    else:
+        raise sweep_error(path, "base", 'missing or not a path or a table; give base = "x.toml"')
+    parse_scenario(base_text, base_where)  # the base itself must be valid
+    base = tomllib.loads(base_text)
+    seed = data.get("seed", 0)
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise sweep_error(path, "seed", f"must be an integer >= 0, got {seed!r}")
+    fixed = data.get("set", {})
+    if not isinstance(fixed, dict):
+        raise sweep_error(
+            path, "set", 'must be a table of dotted keys in quotes: "walk.max_steps" = 4'
+        )
+    fixed = flatten_table(fixed)
+    for key in fixed:
+        check_key(path, f"set.{key}", key, base)
+    entries = data.get("axis", [])
+    if not isinstance(entries, list):
+        raise sweep_error(path, "axis", "must be an array of tables, written [[axis]]")
+    axes: list[tuple[str, tuple[Any, ...]]] = []
+    for i, entry in enumerate(entries):
+        key, values = _axis_values(path, i, entry)
+        check_key(path, f"axis[{i}].key", key, base)
+        if key in COMPONENT_KEYS:
+            for value in values:
+                check_component(path, key, value, f"axis[{i}].values")
+        if key in fixed or key in (a[0] for a in axes):
+            raise sweep_error(path, f"axis[{i}].key", f"{key} is set twice")
+        axes.append((key, values))
+    joystick = None
+    if "random_joystick" in data:
+        joystick = _random_joystick(path, data["random_joystick"])
+        if any(k.startswith("command") for k in (*fixed, *(a[0] for a in axes))):
+            raise sweep_error(path, "random_joystick", "the random joystick replaces command[i]")
+    name = data.get("name", Path(path).stem)
+    if not isinstance(name, str) or not re.fullmatch(r"[\w.-]+", name):
+        raise sweep_error(path, "name", f"must be a file-name-safe string, got {name!r}")
+    runs = joystick.runs if joystick is not None else 1
+    cases = []
+    grid = itertools.product(*(values for _, values in axes))
+    for index, (point, run) in enumerate(itertools.product(grid, range(runs))):
+        params = dict(zip((k for k, _ in axes), point, strict=True))
+        seed_k = case_seed(seed, index)
+        overrides = {**fixed, **params, "seed": seed_k, "name": f"{name}-{index:04d}"}
+        try:
+            scenario_data = apply_overrides(base, overrides)
+        except FieldError as err:
+            raise sweep_error(path, err.key, err.message) from None
+        if joystick is not None:
+            params["run"] = run
+            scenario_data["duration_s"] = joystick.duration_s
+            events = random_commands(joystick, np.random.default_rng(seed_k))
+            scenario_data["command"] = [command_table(e) for e in events]
+        described = ", ".join(f"{k} = {v!r}" for k, v in params.items())
+        header = [f"case {index} of sweep {path} (seed {seed_k})"]
+        header += [described] if described else []
+        cases.append(Case(index, seed_k, params, dump_scenario(scenario_data, header)))
+    if not cases:
+        raise sweep_error(path, "axis", "the sweep has no cases")
+    digest = hashlib.sha256("\0".join(c.text for c in cases).encode()).hexdigest()
+    return Sweep(name, path, seed, tuple(axes), tuple(cases), joystick, digest)
+
+
+def export_case(sweep: Sweep, index: int, out: Path) -> Path:
+    """Write case ``index`` as a standalone scenario file ``out/case-NNNN.toml``."""
+    if not 0 <= index < len(sweep.cases):
+        raise WalkerError(f"--export-case {index}: the sweep has cases 0..{len(sweep.cases) - 1}")
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / f"case-{index:04d}.toml"
+    path.write_text(sweep.cases[index].text, encoding="utf-8")
+    return path
