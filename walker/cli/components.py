@@ -5,9 +5,7 @@ from __future__ import annotations
 import argparse
 
 from walker.cli.output import print_json, table
-from walker.errors import (
-    EXIT_OK,
-)
+from walker.errors import EXIT_OK
 
 
 def cmd_components(args: argparse.Namespace) -> int:

@@ -7,9 +7,7 @@ import os
 from typing import Any
 
 from walker.cli.mujoco_import import import_mujoco
-from walker.errors import (
-    WalkerError,
-)
+from walker.errors import WalkerError
 
 
 def _drive_robot(args: argparse.Namespace) -> Any:

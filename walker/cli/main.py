@@ -8,12 +8,7 @@ import traceback
 from collections.abc import Sequence
 
 from walker.cli.parser import build_parser
-from walker.errors import (
-    EXIT_INTERNAL,
-    EXIT_OK,
-    EXIT_SIGINT,
-    WalkerError,
-)
+from walker.errors import EXIT_INTERNAL, EXIT_OK, EXIT_SIGINT, WalkerError
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -9,9 +9,7 @@ from typing import Any
 
 from walker.cli.mujoco_import import import_mujoco
 from walker.cli.output import format_value, print_json, table
-from walker.errors import (
-    EXIT_OK,
-)
+from walker.errors import EXIT_OK
 
 
 def cmd_plan(args: argparse.Namespace) -> int:

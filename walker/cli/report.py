@@ -7,9 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from walker.cli.output import expectation_rows, format_value, print_json, table
-from walker.errors import (
-    EXIT_OK,
-)
+from walker.errors import EXIT_OK
 
 
 def cmd_report(args: argparse.Namespace) -> int:

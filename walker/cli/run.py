@@ -8,11 +8,7 @@ from typing import Any
 
 from walker.cli.mujoco_import import default_gl_for_video, import_mujoco
 from walker.cli.output import expectation_rows, format_value, print_json, table
-from walker.errors import (
-    EXIT_BY_END_REASON,
-    EXIT_FAILED,
-    EXIT_OK,
-)
+from walker.errors import EXIT_BY_END_REASON, EXIT_FAILED, EXIT_OK
 
 
 def cmd_run(args: argparse.Namespace) -> int:

@@ -7,9 +7,7 @@ import time
 from dataclasses import dataclass
 from typing import Any
 
-from walker.frontends.bench.settings import (
-    SEED,
-)
+from walker.frontends.bench.settings import SEED
 
 
 @dataclass(frozen=True)

@@ -13,9 +13,7 @@ import numpy as np
 from walker.control.episode import run_episode
 from walker.control.records import ControlPeriod, EpisodeEnd
 from walker.control.simulation import SETTLE_S
-from walker.frontends.bench.settings import (
-    nan_median,
-)
+from walker.frontends.bench.settings import nan_median
 from walker.frontends.run import episode_for, run_scenario, simulation_for
 from walker.model import RobotModel
 from walker.scenario import Scenario, command_at

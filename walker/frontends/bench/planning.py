@@ -12,12 +12,7 @@ import numpy as np
 from walker.control.multibody import MultibodyZmp
 from walker.control.simulation import LoopSettings, robot_step_limits
 from walker.errors import WalkerError
-from walker.frontends.bench.settings import (
-    HORIZON_STEPS,
-    SCALING_SIZES,
-    SEED,
-    nan_median,
-)
+from walker.frontends.bench.settings import HORIZON_STEPS, SCALING_SIZES, SEED, nan_median
 from walker.frontends.plan import generation_ms, home_stance, offline_regenerations
 from walker.model import RobotModel
 from walker.planning import cart_table

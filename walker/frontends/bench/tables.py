@@ -4,10 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from walker.frontends.bench.settings import (
-    ROBOT_TARGETS,
-    TARGETS,
-)
+from walker.frontends.bench.settings import ROBOT_TARGETS, TARGETS
 
 
 def _format(value: Any) -> str:
