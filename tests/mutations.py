@@ -39,6 +39,8 @@ SELECTION = (
     "tests/sim/test_scenarios.py::test_the_stabilizer_survives_a_push_the_open_loop_does_not",
     "tests/sim/test_baselines.py::test_run_stays_within_its_baseline[stop_and_go-on]",
     "tests/sim/test_baselines.py::test_run_stays_within_its_baseline[low_walk-on]",
+    "tests/sim/test_foot_contact.py",
+    "tests/sim/test_loop_ik.py",
 )
 
 
@@ -157,6 +159,30 @@ MUTATIONS = (
         "return a, 1.0 - 2.0 * a",
         "return a, 1.0 - a",
         "cart-table matrix diagonal loses one of its two -a terms",
+    ),
+    Mutation(
+        "swing_bulge_inward", "walker/planning/swing.py",
+        'outward = 1.0 if start.side == "left" else -1.0',
+        'outward = -1.0 if start.side == "left" else 1.0',
+        "the swing bulges towards the support sole instead of away from it",
+    ),
+    Mutation(
+        "swing_bulge_never_grows", "walker/planning/swing.py",
+        "amplitude += (clearance - gap) / max(float(profile[1 + at]), 0.05) + 1e-4",
+        "amplitude += 0.0",
+        "the swing keeps the blend that cuts a turn's corner",
+    ),
+    Mutation(
+        "feet_touching_never", SIM,
+        "feet_touching=bool(d.sensordata[self._feet_contact_adr] > 0.0),",
+        "feet_touching=False,",
+        "a touch of the soles is never recorded, counted or logged",
+    ),
+    Mutation(
+        "ik_no_retry", "walker/control/ik.py",
+        "while error > self.retry_error_m and extra < self.max_extra_iterations:",
+        "while False:",
+        "the IK never iterates again, however far off one iteration leaves it",
     ),
 )  # fmt: skip
 

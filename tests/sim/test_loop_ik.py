@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import mink
+import mujoco
 import numpy as np
 import pytest
 
@@ -31,3 +32,22 @@ def test_direct_daqp_matches_mink_solve_ik(robot: RobotModel) -> None:
             ik.configuration, ik.tasks, 0.005, "daqp", damping=DAMPING, limits=ik.limits
         )
         np.testing.assert_array_equal(ik._solve_daqp(0.005, DAMPING), expected)
+
+
+def test_the_ik_iterates_again_until_it_holds_a_far_target(robot: RobotModel) -> None:
+    """A swing target 15 cm and 17 deg away in one period: one warm-started iteration is
+    tens of millimetres off; the extra iterations bring it under 5 mm."""
+    data = mujoco.MjData(robot.model)
+    robot.reset_home(data)
+    pelvis = data.xpos[robot.pelvis_body].copy()
+    soles = {s: np.array([*data.site_xpos[robot.sole_site[s]], 0.0]) for s in SIDES}
+    soles["left"] = soles["left"] + np.array([0.15, 0.0, 0.08, 0.3])
+    errors = {}
+    for extra in (0, 8):
+        ik = LoopIk(robot, iterations=1, max_extra_iterations=extra)
+        ik.reset(data.qpos)
+        result = ik.solve(pelvis, 0.0, soles, 0.005)
+        errors[extra] = result.error_m
+        assert result.iterations == 1 + ik.extra_iterations
+    assert errors[0] > 0.02  # one iteration loses the target
+    assert errors[8] < 0.005  # held within 5 mm

@@ -19,7 +19,9 @@ from walker.planning.footsteps import (
 )
 from walker.planning.swing import clear_swing_trajectory
 
-CLEARANCE_TOLERANCE_M = 1e-6
+CLEARANCE_TOLERANCE_M = 5e-5
+"""The swing may come this much inside the clearance in the last moments before a
+landing that is itself at the clearance (the planner's bisection leaves it there)."""
 SWING_SAMPLES = 41
 LIMITS = {
     # The HRP-2L's, Talos's and G1's reach and soles (models/*/robot.toml) at their

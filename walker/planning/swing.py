@@ -100,7 +100,7 @@ def _min_separation_m(path: np.ndarray, support: Footstep, limits: StepLimits) -
     return gaps[k], int(close[k])
 
 
-CLEARANCE_BULGE_ITERATIONS = 8
+CLEARANCE_BULGE_ITERATIONS = 40
 """Tries at widening a swing's outward bulge until it clears the support sole."""
 
 
@@ -117,9 +117,10 @@ def clear_swing_trajectory(
 
     Lift-off and landing are clear of the support sole (the footstep planner sees to
     that), but the blend between them can cut the corner of a turn. The bulge is
-    :math:`b(s) = a \\cdot 64 s^3 (1 - s)^3` along the support sole's outward lateral
-    axis (the swing foot's side of it), zero in position, velocity and acceleration at
-    lift-off and touchdown like the height; ``a`` grows until the swing clears.
+    :math:`a\\, b(s)` along the support sole's outward lateral axis (the swing foot's
+    side of it), with :func:`bulge_profile` peaking where the blend passes closest:
+    zero in position, velocity and acceleration at lift-off and touchdown like the
+    height; ``a`` grows until the swing clears.
 
     Args:
         start: Pose at lift-off.
@@ -147,15 +148,28 @@ def clear_swing_trajectory(
         return path
     outward = 1.0 if start.side == "left" else -1.0
     direction = outward * np.array([-math.sin(support.yaw_rad), math.cos(support.yaw_rad)])
-    profile = height_profile(s_grid, 1.0)
-    amplitude = 0.0
+    # Bumps, each peaking where the swing passes closest now, until it clears.
+    bumps: list[tuple[float, float]] = []
+    bulged = grid.copy()
     for _ in range(CLEARANCE_BULGE_ITERATIONS):
-        # The gap grows about as fast as the bulge where it is smallest.
-        amplitude += (clearance - gap) / max(float(profile[1 + at]), 0.05) + 1e-4
-        bulged = grid.copy()
-        bulged[:, :2] += (amplitude * profile)[:, None] * direction
+        amplitude, peak_s = 1.5 * (clearance - gap) + 1e-5, float(s_grid[1 + at])
+        bumps.append((amplitude, peak_s))
+        bulged[:, :2] += (amplitude * bulge_profile(s_grid, peak_s))[:, None] * direction
         gap, at = _min_separation_m(bulged[1:-1], support, limits)
         if gap >= clearance:
             break
-    path[:, :2] += (amplitude * height_profile(s, 1.0))[:, None] * direction
+    for amplitude, peak_s in bumps:
+        path[:, :2] += (amplitude * bulge_profile(s, peak_s))[:, None] * direction
     return path
+
+
+def bulge_profile(s: np.ndarray, peak_s: float) -> np.ndarray:
+    """:math:`s^p (1 - s)^q`, scaled to 1 at its peak :math:`s^* = p / (p + q)`.
+
+    The smaller exponent is 3, so position, velocity and acceleration are zero at both
+    ends; ``peak_s`` is held to [0.05, 0.95].
+    """
+    peak = min(max(peak_s, 0.05), 0.95)
+    p, q = (3.0 * peak / (1.0 - peak), 3.0) if peak >= 0.5 else (3.0, 3.0 * (1.0 - peak) / peak)
+    s = np.clip(s, 0.0, 1.0)
+    return (s**p * (1.0 - s) ** q) / (peak**p * (1.0 - peak) ** q)
