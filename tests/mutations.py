@@ -168,8 +168,8 @@ MUTATIONS = (
     ),
     Mutation(
         "swing_bulge_never_grows", "walker/planning/swing.py",
-        "amplitude += (clearance - gap) / max(float(profile[1 + at]), 0.05) + 1e-4",
-        "amplitude += 0.0",
+        "amplitude, peak_s = 1.5 * (clearance - gap) + 1e-5, float(s_grid[1 + at])",
+        "amplitude, peak_s = 0.0, float(s_grid[1 + at])",
         "the swing keeps the blend that cuts a turn's corner",
     ),
     Mutation(
