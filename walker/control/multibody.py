@@ -27,7 +27,6 @@ import numpy as np
 from walker.control.leg_ik import NumericLegIk, leg_ik, rot_z
 from walker.model import SIDES, RobotModel
 from walker.planning.pattern import Pattern, StartConstrainedSolver, apply_correction
-from walker.robots.builder import build_legs_model
 
 
 @dataclass(frozen=True)
@@ -103,29 +102,17 @@ class MultibodyZmp:
         self.robot = robot
         self.iterations = iterations
         self.stride = stride
-        if robot.upper_joint_names:
-            # The upper body is held at home: its joints welded, the inverse dynamics
-            # runs over the free joint and the legs alone (the same masses).
-            self.model = build_legs_model(robot.description)
-        else:
-            self.model = copy.deepcopy(robot.model)  # a copy, not a second compile
+        # The upper body is held at home: the inverse dynamics runs on the robot's
+        # legs-only model (its own model where it has no other joints; the same masses).
+        legs = robot.legs
+        self.model = copy.deepcopy(legs.model)  # a copy, not a second compile
         m = self.model
         m.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
         self.data = mujoco.MjData(m)
-        free = next(
-            j
-            for j in range(m.njnt)
-            if m.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE
-            and m.body(int(m.jnt_bodyid[j])).name == robot.pelvis_name
-        )
-        self.root_qpos, self.root_dof = int(m.jnt_qposadr[free]), int(m.jnt_dofadr[free])
-        self.joint_qpos = np.array([m.jnt_qposadr[m.joint(n).id] for n in robot.joint_names])
-        self.data.qpos[self.root_qpos : self.root_qpos + 7] = robot.home_qpos[
-            robot.root_qpos : robot.root_qpos + 7
-        ]
-        self.data.qpos[self.joint_qpos] = robot.home_qpos[robot.joint_qpos]
-        mujoco.mj_forward(m, self.data)
-        pelvis = m.body(robot.pelvis_name).id
+        self.root_qpos, self.root_dof = legs.root_qpos, legs.root_dof
+        self.joint_qpos = legs.joint_qpos
+        legs.reset_home(self.data)
+        pelvis = legs.pelvis_body
         R = self.data.xmat[pelvis].reshape(3, 3)
         self.com_in_pelvis_m = R.T @ (self.data.subtree_com[pelvis] - self.data.xpos[pelvis])
         self.com_height_m = float(self.data.subtree_com[pelvis][2])

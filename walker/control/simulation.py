@@ -164,7 +164,6 @@ class WalkingSimulation:
             )
         self.substeps = int(round(ratio))
         self.gains = gains
-        self.limits = robot_step_limits(robot)
         self.fall_height_m = (
             self.loop.fall_height_m
             if self.loop.fall_height_m is not None
