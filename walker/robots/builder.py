@@ -383,7 +383,6 @@ def _home_keyframe(description: RobotDescription, model: mujoco.MjModel) -> np.n
     sole_xy = {
         side: np.array([0.0, data.site_xpos[model.site(SOLE_SITE[side]).id][1]]) for side in SIDES
     }
-    mid_x = 0.0
     ik = {side: NumericLegIk(chains[side]) for side in SIDES}
     pelvis = np.array(
         [0.0, 0.0, -min(data.site_xpos[model.site(SOLE_SITE[s]).id][2] for s in SIDES)]
@@ -403,7 +402,7 @@ def _home_keyframe(description: RobotDescription, model: mujoco.MjModel) -> np.n
         mujoco.mj_kinematics(model, data)
         mujoco.mj_comPos(model, data)
         com = data.subtree_com[pelvis_body]
-        step = np.array([mid_x - com[0], 0.0, target - com[2]])
+        step = np.array([-com[0], 0.0, target - com[2]])  # the CoM over x = 0
         pelvis += step
         if np.max(np.abs(step)) < 1e-9:
             break
