@@ -198,14 +198,6 @@ def _quat_to_mat(q: np.ndarray) -> np.ndarray:
     )
 
 
-def _axis_angle(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
-    """Rotations about one unit axis by angles (N,), shape (N, 3, 3) (Rodrigues)."""
-    x, y, z = axis
-    K = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
-    s, c = np.sin(angle)[:, None, None], np.cos(angle)[:, None, None]
-    return np.eye(3) + s * K + (1.0 - c) * (K @ K)
-
-
 def _joint_constants(chain: LegChain) -> np.ndarray:
     """Per joint, the constant columns that :func:`chain_forward` multiplies by, (6, 3, 14).
 
