@@ -41,6 +41,7 @@ SELECTION = (
     "tests/sim/test_baselines.py::test_run_stays_within_its_baseline[low_walk-on]",
     "tests/sim/test_foot_contact.py",
     "tests/sim/test_loop_ik.py",
+    "tests/sim/test_step_timing.py",
 )
 
 
@@ -183,6 +184,19 @@ MUTATIONS = (
         "while error > self.retry_error_m and extra < self.max_extra_iterations:",
         "while False:",
         "the IK never iterates again, however far off one iteration leaves it",
+    ),
+    Mutation(
+        "timing_ignores_the_reference_dcm", "walker/control/step_adjustment.py",
+        "if t_land_s < step.t_touchdown_s - 0.5 * self.dt_s:",
+        "if False:",
+        "an earlier landing is aimed as if the reference DCM had gone as far as at the "
+        "planned touchdown",
+    ),
+    Mutation(
+        "timing_never_lands_early", SIM,
+        "landing_early = early is not None and t >= early[0] - 0.25 * self.walk.dt_s",
+        "landing_early = False",
+        "a retimed step is never landed early: the plan waits for the old touchdown",
     ),
 )  # fmt: skip
 

@@ -9,7 +9,13 @@ recovery, in this order:
 2. every control period, for the IK targets now and a few samples ahead:
    :meth:`~PushRecoveryComponent.swing_xy`, the swing sole's ground-plane position
    (m, world) when the recovery moves it, ``None`` to leave it on the pattern's path;
-3. at every regeneration (a touchdown, or a start from standing):
+3. every control period, optionally (a component without these methods keeps every
+   step's timing): :meth:`~PushRecoveryComponent.touchdown_s`, ``(new, planned)`` when
+   the executing step is to land earlier than planned, and the loop then regenerates
+   at the new time from the measured state; and
+   :meth:`~PushRecoveryComponent.swing_clock_s`, the pattern time whose swing height
+   and yaw apply now on such a step;
+4. at every regeneration (a touchdown, or a start from standing):
    :meth:`~PushRecoveryComponent.landed_step`, where the step that lands now was
    actually sent (``None``: where the plan put it), and
    :meth:`~PushRecoveryComponent.step_offset_xy`, the offset (m, world) of the next
@@ -103,6 +109,19 @@ class PushRecoveryComponent(Protocol):
     def step_offset_xy(self, dcm_error_xy: np.ndarray, time_to_touchdown_s: float) -> Any:
         """The next footstep's offset at a regeneration, shape (2,), m; or ``None``."""
         ...
+
+
+def early_touchdown_s(recovery: PushRecoveryComponent) -> tuple[float, float] | None:
+    """A component's ``(new, planned)`` earlier touchdown, ``None`` when it has no
+    ``touchdown_s`` (step timing is optional) or keeps the timing."""
+    method = getattr(recovery, "touchdown_s", None)
+    return None if method is None else method()
+
+
+def swing_clock_s(recovery: PushRecoveryComponent, side: str, t_s: float) -> float | None:
+    """A component's retimed swing clock at ``t_s``, ``None`` when it has none."""
+    method = getattr(recovery, "swing_clock_s", None)
+    return None if method is None else method(side, t_s)
 
 
 class NoPushRecovery:

@@ -27,7 +27,12 @@ from dataclasses import dataclass, replace
 import mujoco
 import numpy as np
 
-from walker.components.push_recovery import PushRecoveryComponent, PushRecoveryContext
+from walker.components.push_recovery import (
+    PushRecoveryComponent,
+    PushRecoveryContext,
+    early_touchdown_s,
+    swing_clock_s,
+)
 from walker.components.push_recovery import PushRecoveryInput as _PushRecoveryInput
 from walker.components.registry import PUSH_RECOVERIES, STABILIZERS
 from walker.components.stabilizer import (
@@ -57,6 +62,7 @@ from walker.planning.config import WalkConfig
 from walker.planning.footsteps import Side, StepLimits, WalkParameters, stance_footsteps
 from walker.planning.geometry import support_polygon
 from walker.planning.online import OnlinePlanner, Regeneration
+from walker.planning.pattern import Pattern
 
 RESTART_OFFSET_M = 0.04
 """A step moved further than this by push recovery restarts the plan from the measured
@@ -101,6 +107,15 @@ class _Sensed:
     measurement: ZmpMeasurement
     p_world_com: np.ndarray
     v_world_com: np.ndarray
+
+
+def _sole_at(pattern: Pattern, side: str, t_s: float) -> np.ndarray:
+    """The pattern's sole (x, y, z, yaw) of ``side`` at ``t_s``, linear between samples."""
+    feet = pattern.sampled.left_foot if side == "left" else pattern.sampled.right_foot
+    u = min(max((t_s - float(pattern.t[0])) / pattern.dt_s, 0.0), len(feet) - 1.0)
+    k = min(int(u), len(feet) - 2)
+    w = u - k
+    return (1.0 - w) * feet[k] + w * feet[k + 1]
 
 
 def robot_step_limits(robot: RobotModel, stance_width_m: float | None = None) -> StepLimits:
@@ -361,7 +376,9 @@ class WalkingSimulation:
         """
         if self.transitioning(t):
             command = None
-        if not self.planner.due(t, command):
+        early = early_touchdown_s(self.push_recovery) if self.planner.walking else None
+        landing_early = early is not None and t >= early[0] - 0.25 * self.walk.dt_s
+        if not landing_early and not self.planner.due(t, command):
             return None
         offset = None
         if self.planner.walking:
@@ -374,19 +391,27 @@ class WalkingSimulation:
         moved_m = 0.0
         if landed is not None and steps:
             moved_m = float(np.hypot(*(landed.xy - steps[0].step.xy)))
-        if moved_m > RESTART_OFFSET_M and self._sensed is not None:
-            # The step was moved to absorb a push: plan on from the measured state.
+        if (moved_m > RESTART_OFFSET_M or landing_early) and self._sensed is not None:
+            # The step was moved, or landed early, to absorb a push: plan on from the
+            # measured state.
             measured = (self._sensed.p_world_com, self._sensed.v_world_com)
             self._restart_reference = True
-        return self.planner.regenerate(t, command, offset, landed=landed, com_state_xy=measured)
+        return self.planner.regenerate(
+            t, command, offset, landed=landed, com_state_xy=measured, early=landing_early
+        )
 
     def _adjusted(self, targets: BodyTargets, t_s: float) -> BodyTargets:
-        """The targets with the swing foot on its adjusted path (push recovery), if any."""
+        """The targets with the swing foot on its adjusted path (push recovery), if any:
+        moved in the ground plane, and on a retimed step its height and yaw taken from
+        the pattern on the step's sped-up clock."""
         for side in SIDES:
             xy = self.push_recovery.swing_xy(side, t_s)
             if xy is not None:
                 sole = targets.soles[side].copy()
                 sole[:2] = xy
+                clock_s = swing_clock_s(self.push_recovery, side, t_s)
+                if clock_s is not None:
+                    sole[2:4] = _sole_at(self.planner.pattern, side, clock_s)[2:4]
                 targets = replace(targets, soles={**targets.soles, side: sole})
         return targets
 

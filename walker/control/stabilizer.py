@@ -87,6 +87,12 @@ class StabilizerGains:
         polygon_margin_m: p_cmd stays this far inside the support polygon.
         ankle_reach_m: DCM error the ankles absorb before steps are adjusted.
         max_step_offset_m: Largest step adjustment.
+        step_timing: Let the push recovery land a step earlier when its landing cannot
+            reach the capture point in the planned time (off by default: on the push
+            table it helps backward pushes and costs the others, see the README).
+        min_time_to_touchdown_s: The earliest such touchdown, this long after now, s.
+        retime_horizon_s: Retime only within this long of the planned touchdown, s:
+            further out, the DCM error's :math:`e^{\\omega T}` prediction is too uncertain.
         force_difference: Enable the foot force difference control.
         force_damping_ns_m: D_z, N s/m.
         force_return_time_s: T_z.
@@ -106,6 +112,9 @@ class StabilizerGains:
     polygon_margin_m: float = 0.02
     ankle_reach_m: float = 0.025
     max_step_offset_m: float = 0.15
+    step_timing: bool = False
+    min_time_to_touchdown_s: float = 0.15
+    retime_horizon_s: float = 0.4
     force_difference: bool = True
     force_damping_ns_m: float = 6.0e4
     force_return_time_s: float = 0.3
@@ -121,7 +130,8 @@ class StabilizerGains:
         check_range("dcm_gain", self.dcm_gain, 1.0, 10.0, low_open=True)
         for name in (
             "damping_nms", "return_time_s", "max_ankle_offset_rad", "ankle_reach_m",
-            "force_damping_ns_m", "force_return_time_s",
+            "force_damping_ns_m", "force_return_time_s", "min_time_to_touchdown_s",
+            "retime_horizon_s",
         ):  # fmt: skip
             check_range(name, getattr(self, name), 0.0, low_open=True)
         for name in ("polygon_margin_m", "max_step_offset_m", "max_height_offset_m"):

@@ -12,7 +12,17 @@ step"). In single support :class:`InStepAdjustment` therefore, every control per
    step offset), which is where the landing foot must move to capture it;
 3. makes the moved landing feasible (reach, yaw and sole clearance,
    :func:`~walker.planning.footsteps.offset_footstep`);
-4. re-plans the swing foot's ground-plane path from its current position, velocity and
+4. when the feasible landing falls short of the capture offset (the step's reach runs
+   out), **lands earlier** (step timing): the DCM error grows by
+   :math:`e^{\\omega T}` less, and the reference DCM has gone less far, so the landing
+   needed is :math:`p' = p + \\Delta(T') + \\xi_{ref}(t + T') - \\xi_{ref}(t_{td})`
+   (the landing keeps its place relative to the DCM at touchdown; method.md, "Stepping
+   in time"). The remaining time :math:`T'` is the longest in
+   ``[min_time_to_touchdown_s, T]`` whose landing is feasible, found by bisection: the
+   timing is clipped like the place. The swing's height and yaw follow the pattern's on
+   a clock sped up to touch down at the new time (:meth:`swing_clock_s`), and the loop
+   re-plans from the measured state at that touchdown (:meth:`touchdown_s`);
+5. re-plans the swing foot's ground-plane path from its current position, velocity and
    acceleration to the new landing with a quintic that ends at rest, so the foot never
    jumps; in the last ``freeze_s`` before touchdown the target is frozen.
 
@@ -34,13 +44,17 @@ from walker.components.push_recovery import PushRecoveryContext, PushRecoveryInp
 from walker.control.records import SupportPhase
 from walker.control.stabilizer import step_offset_xy
 from walker.control.vec import norm
-from walker.planning.footsteps import Footstep, offset_footstep
+from walker.planning.footsteps import ClipReason, Footstep, offset_footstep
 from walker.planning.pattern import Pattern
 
 FREEZE_S = 0.1
 """No new landing target in the last this many seconds before touchdown, s."""
 FILTER_S = 0.01
 """Time constant of the DCM error filter, s."""
+TIMING_TOLERANCE_M = 0.01
+"""A feasible landing this close to the capture landing needs no earlier touchdown, m."""
+_TIMING_BISECTIONS = 12
+"""Bisection steps on the remaining time (a 0.35 s interval to under 0.1 ms)."""
 
 
 def quintic_to_rest(
@@ -80,13 +94,40 @@ def evaluate_quintic(c: np.ndarray, tau_s: float) -> tuple[np.ndarray, np.ndarra
 
 @dataclass
 class _Override:
-    """The swing path now followed instead of the pattern's, for one step."""
+    """The swing path now followed instead of the pattern's, for one step.
+
+    ``t_touchdown_s`` is when the foot now lands, ``t_planned_s`` when the pattern
+    lands it. When they differ the swing runs on a sped-up clock:
+    :math:`\\tau(t) = \\tau_w + (t - t_w)(t_{planned} - \\tau_w) / (t_{td} - t_w)`, from
+    the last retiming at :math:`t_w` (pattern time :math:`\\tau_w` there), continuous
+    through every retiming.
+    """
 
     side: str
     t_touchdown_s: float
     t_start_s: float
     coefficients: np.ndarray  # (6, 2)
     target: Footstep
+    t_planned_s: float
+    t_warp_s: float
+    tau_warp_s: float
+
+    def clock_s(self, t_s: float) -> float:
+        """The pattern time whose swing height and yaw apply at ``t_s``."""
+        if self.t_touchdown_s >= self.t_planned_s:
+            return t_s
+        if t_s >= self.t_touchdown_s:
+            return self.t_planned_s
+        rate = (self.t_planned_s - self.tau_warp_s) / (self.t_touchdown_s - self.t_warp_s)
+        return self.tau_warp_s + (t_s - self.t_warp_s) * rate
+
+
+def reference_dcm_xy(pattern: Pattern, t_s: float, omega: float) -> np.ndarray:
+    """The pattern's DCM :math:`\\xi = c + \\dot c / \\omega` at ``t_s``, shape (2,), m."""
+    com, dt = pattern.com, pattern.dt_s
+    k = pattern.index(t_s)
+    before, after = com[max(k - 1, 0)], com[min(k + 1, len(com) - 1)]
+    return com[k, :2] + (after[:2] - before[:2]) / (2.0 * dt * omega)
 
 
 class InStepAdjustment:
@@ -111,6 +152,8 @@ class InStepAdjustment:
         self._error = np.zeros(2)
         self._step_key: tuple[str, float] | None = None
         self.max_offset_m = 0.0
+        self.retimed_steps = 0
+        """Steps landed earlier than planned so far."""
 
     def step_offset_xy(self, dcm_error_xy: np.ndarray, time_to_touchdown_s: float) -> np.ndarray:
         """The next footstep's capture-point offset at a regeneration, shape (2,), m."""
@@ -124,7 +167,7 @@ class InStepAdjustment:
                 the support foot and the DCM error.
         """
         t_s, pattern, k, support = inputs.t_s, inputs.pattern, inputs.k, inputs.support
-        support_foot, dcm_error = inputs.support_foot, inputs.dcm_error_xy
+        dcm_error = inputs.dcm_error_xy
         self._error += (dcm_error - self._error) * min(1.0, self.dt_s / FILTER_S)
         steps = pattern.schedule.steps
         if support is SupportPhase.DOUBLE or not steps:
@@ -134,18 +177,80 @@ class InStepAdjustment:
         if key != self._step_key:  # a new step: no adjustment yet
             self._step_key = key
             self._override = None
-        remaining_s = step.t_touchdown_s - t_s
+        o = self._override
+        touchdown_s = step.t_touchdown_s if o is None else o.t_touchdown_s
+        remaining_s = touchdown_s - t_s
         if remaining_s <= FREEZE_S:
             return
-        if self._override is None and norm(self._error) <= self.gains.ankle_reach_m:
+        if o is None and norm(self._error) <= self.gains.ankle_reach_m:
             return
-        offset = self.step_offset_xy(self._error, remaining_s)
-        target = offset_footstep(support_foot, step.step, offset, inputs.limits).step
+        target, short_m, crossing = self._landing(inputs, remaining_s)
+        low_s = self.gains.min_time_to_touchdown_s
+        # Sooner helps where the reach runs out, not where the landing would cross
+        # under the support foot: that the next step catches.
+        retime = (
+            short_m > TIMING_TOLERANCE_M
+            and not crossing
+            and low_s < remaining_s <= self.gains.retime_horizon_s
+        )
+        if self.gains.step_timing and retime:
+            earliest_s, _ = self._earliest_needed(inputs, low_s, remaining_s)
+            # On the control grid, so the loop lands it in a period of its own.
+            periods = max(1, math.floor(earliest_s / self.dt_s + 1e-9))
+            if periods * self.dt_s < remaining_s - 0.5 * self.dt_s:
+                remaining_s = periods * self.dt_s
+                target, _, _ = self._landing(inputs, remaining_s)
         p0, v0, a0 = self._swing_state(t_s, pattern, k, step.step.side)
         coefficients = quintic_to_rest(p0, v0, a0, target.xy, remaining_s)
-        self._override = _Override(step.step.side, step.t_touchdown_s, t_s, coefficients, target)
+        tau_s = t_s if o is None else o.clock_s(t_s)
+        self._override = _Override(
+            step.step.side, t_s + remaining_s, t_s, coefficients, target,
+            step.t_touchdown_s, t_s, tau_s,
+        )  # fmt: skip
         moved = math.hypot(target.x_m - step.step.x_m, target.y_m - step.step.y_m)
         self.max_offset_m = max(self.max_offset_m, moved)
+
+    def _landing(
+        self, inputs: PushRecoveryInput, remaining_s: float
+    ) -> tuple[Footstep, float, bool]:
+        """The feasible landing for a touchdown ``remaining_s`` from now, how far (m) it
+        falls short of the capture landing, and whether the sole clearance clipped it."""
+        step = inputs.pattern.schedule.steps[0]
+        desired = (norm(self._error) - self.gains.ankle_reach_m) * math.exp(
+            self.omega * remaining_s
+        )
+        direction = self._error / max(norm(self._error), 1e-12)
+        t_land_s = inputs.t_s + remaining_s
+        shift = np.zeros(2)
+        if t_land_s < step.t_touchdown_s - 0.5 * self.dt_s:
+            # The reference DCM has not gone as far by the earlier touchdown.
+            shift = reference_dcm_xy(inputs.pattern, t_land_s, self.omega) - reference_dcm_xy(
+                inputs.pattern, step.t_touchdown_s, self.omega
+            )
+        wanted = direction * max(desired, 0.0) + shift
+        offset = direction * min(max(desired, 0.0), self.gains.max_step_offset_m) + shift
+        clipped = offset_footstep(inputs.support_foot, step.step, offset, inputs.limits)
+        target = clipped.step
+        short_m = math.hypot(*(step.step.xy + wanted - target.xy))
+        crossing = clipped.clip is not None and ClipReason.SOLE_CLEARANCE in clipped.clip.reasons
+        return target, short_m, crossing
+
+    def _earliest_needed(
+        self, inputs: PushRecoveryInput, low_s: float, high_s: float
+    ) -> tuple[float, Footstep]:
+        """The longest remaining time in ``[low_s, high_s]`` whose landing is feasible
+        (the shortest, ``low_s``, when none is), and that landing."""
+        target, short_m, _ = self._landing(inputs, low_s)
+        if short_m > TIMING_TOLERANCE_M:
+            return low_s, target
+        for _ in range(_TIMING_BISECTIONS):
+            mid_s = 0.5 * (low_s + high_s)
+            candidate, short_m, _ = self._landing(inputs, mid_s)
+            if short_m <= TIMING_TOLERANCE_M:
+                low_s, target = mid_s, candidate
+            else:
+                high_s = mid_s
+        return low_s, target
 
     def _swing_state(
         self, t_s: float, pattern: Pattern, k: int, side: str
@@ -167,9 +272,27 @@ class InStepAdjustment:
             return o.target.xy
         return evaluate_quintic(o.coefficients, t_s - o.t_start_s)[0]
 
+    def swing_clock_s(self, side: str, t_s: float) -> float | None:
+        """The pattern time of the swing's height and yaw at ``t_s`` on a retimed step,
+        or ``None`` when the step keeps its timing."""
+        o = self._override
+        if o is None or o.side != side or o.t_touchdown_s >= o.t_planned_s:
+            return None
+        return o.clock_s(t_s)
+
+    def touchdown_s(self) -> tuple[float, float] | None:
+        """(new, planned) touchdown of the executing step when it lands earlier."""
+        o = self._override
+        if o is None or o.t_touchdown_s >= o.t_planned_s - 0.5 * self.dt_s:
+            return None
+        return o.t_touchdown_s, o.t_planned_s
+
     def landed_step(self, t_s: float) -> Footstep | None:
         """Where the executing step was sent, at its touchdown (``None``: as planned)."""
         o = self._override
         if o is None or abs(o.t_touchdown_s - t_s) > 0.5 * self.dt_s:
             return None
+        if o.t_touchdown_s < o.t_planned_s - 0.5 * self.dt_s:
+            self.retimed_steps += 1
+            o.t_planned_s = o.t_touchdown_s  # landed: the regenerated pattern takes over
         return o.target

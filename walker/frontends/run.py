@@ -80,6 +80,8 @@ class RunResult:
         ik_extra_iterations: IK iterations beyond the loop's one a period, taken where
             the error after it exceeded 5 mm (near a stretched leg), over the run.
         foot_contacts: Times the soles touched each other (a ``foot_contact`` event).
+        retimed_steps: Steps that push recovery landed earlier than planned (a
+            ``step_timing`` event each).
         regeneration_ms_median: Median wall time of a pattern regeneration, ms.
         log: The MCAP log written.
         expectations: The checked ``[expect]`` entries.
@@ -110,6 +112,7 @@ class RunResult:
     warnings: dict[str, int] = field(default_factory=dict)
     ik_extra_iterations: int = 0
     foot_contacts: int = 0
+    retimed_steps: int = 0
 
     def as_dict(self) -> dict[str, Any]:
         """Plain JSON-ready values; NaN becomes ``None``."""
@@ -129,6 +132,7 @@ class _Tally:
         self.steps = 0
         self.max_step_offset_m = 0.0
         self.ik_error_max_m = 0.0
+        self.retimed_steps = 0
 
     def command(self, t_s: float, command: WalkParameters | None) -> None:
         """Nothing to keep."""
@@ -145,6 +149,8 @@ class _Tally:
             self.regeneration_ms.append(regeneration.total_ms)
             if regeneration.landed is not None:
                 self.steps += 1
+            if regeneration.planned_touchdown_s is not None:
+                self.retimed_steps += 1
             offset = float(np.linalg.norm(regeneration.step_offset_xy))
             self.max_step_offset_m = max(self.max_step_offset_m, offset)
 
@@ -344,4 +350,5 @@ def _result(
         warnings=sim.warnings(),
         ik_extra_iterations=sim.ik.extra_iterations,
         foot_contacts=measured.foot_contacts,
+        retimed_steps=tally.retimed_steps,
     )

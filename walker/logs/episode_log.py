@@ -244,6 +244,14 @@ class EpisodeLog:
             w.footsteps(regeneration.t_s, steps, regeneration.total_ms)
             for clip in regeneration.clips:
                 w.event(regeneration.t_s, "clip", describe_clip(clip))
+            planned_s = regeneration.planned_touchdown_s
+            if planned_s is not None and regeneration.landed is not None:
+                w.event(
+                    regeneration.t_s,
+                    "step_timing",
+                    f"{regeneration.landed.side} landed at {regeneration.t_s:.3f} s instead "
+                    f"of {planned_s:.3f} s ({planned_s - regeneration.t_s:.3f} s early)",
+                )
             w.event(
                 regeneration.t_s,
                 "regenerate",

@@ -57,6 +57,8 @@ class Regeneration:
     step_offset_xy: np.ndarray
     total_ms: float
     clips: tuple[StepClip, ...] = ()
+    planned_touchdown_s: float | None = None
+    """When the step that landed now was planned to land, if it landed earlier."""
 
 
 def _with_rate_clip(
@@ -228,6 +230,7 @@ class OnlinePlanner:
         step_offset_xy: np.ndarray | None = None,
         landed: Footstep | None = None,
         com_state_xy: tuple[np.ndarray, np.ndarray] | None = None,
+        early: bool = False,
     ) -> Regeneration:
         """Land the executing step (if any) and plan three new steps from ``t_s``.
 
@@ -239,6 +242,8 @@ class OnlinePlanner:
                 during its swing (push recovery); ``None``: where it was planned.
             com_state_xy: The measured CoM position and velocity (ground plane) to start
                 the new pattern from, after a push; ``None``: the executing pattern's.
+            early: The executing step lands now, before its planned touchdown (push
+                recovery's step timing).
 
         Returns:
             The regeneration record; ``self.pattern`` is the new pattern.
@@ -248,7 +253,10 @@ class OnlinePlanner:
         k = old.index(t_s)
         landed_step: Footstep | None = None
         steps = old.schedule.steps
-        if steps and abs(steps[0].t_touchdown_s - t_s) <= 0.5 * self.config.dt_s:
+        planned_s = None
+        if early and steps:
+            planned_s = steps[0].t_touchdown_s
+        if steps and (early or abs(steps[0].t_touchdown_s - t_s) <= 0.5 * self.config.dt_s):
             landed_step = steps[0].step
             if landed is not None and landed.side == landed_step.side:
                 landed_step = landed
@@ -286,7 +294,9 @@ class OnlinePlanner:
         )
         total_ms = 1e3 * (time.perf_counter() - start)
         offset = np.zeros(2) if step_offset_xy is None else np.asarray(step_offset_xy)
-        return Regeneration(t_s, self.pattern, command, landed_step, offset, total_ms, self._clips)
+        return Regeneration(
+            t_s, self.pattern, command, landed_step, offset, total_ms, self._clips, planned_s
+        )
 
     def _solve(
         self,

@@ -16,7 +16,7 @@ METRIC_COLUMNS = (
     "sim_time_s", "zmp_error_rms_mm", "zmp_error_max_mm", "zmp_margin_min_mm",
     "ft_zmp_rms_mm", "distance_m", "distance_planned_m", "distance_error_ratio",
     "max_step_offset_m", "ik_error_max_mm", "regeneration_ms_median", "wall_time_s",
-    "case_wall_s", "foot_contacts", "ik_extra_iterations",
+    "case_wall_s", "foot_contacts", "ik_extra_iterations", "retimed_steps",
 )  # fmt: skip
 """Float columns of a row (NaN where a case gave nothing to measure)."""
 TIMING_COLUMNS = ("wall_time_s", "case_wall_s", "regeneration_ms_median", "log")

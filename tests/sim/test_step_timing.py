@@ -1,0 +1,63 @@
+"""Step timing: a push that the step's reach cannot capture in the planned time is
+survived by landing earlier, and the run says so (event, count)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from walker.frontends.run import run_scenario
+from walker.logs.reader import read_log
+from walker.scenario import parse_scenario
+
+# The push table's setting (scenarios/sweeps/push_table.toml): a 0.1 s backward push
+# at mid single support of the fourth step of a 0.15 m walk. 46 N s is beyond what the
+# in-step landing alone captures (the table's 42 N s) but within step timing's.
+_PUSH = """
+name = "push_backward_timed"
+description = "A 46 N s backward push beyond the in-step reach."
+duration_s = 6.75
+
+[walk]
+max_steps = 12
+
+[[command]]
+t_s = 0.0
+sx_m = 0.15
+sy_m = 0.16
+
+[[push]]
+body = "pelvis"
+force_n = [-460.0, 0.0, 0.0]
+t_s = 3.75
+duration_s = 0.1
+
+[stabilizer]
+step_timing = {timing}
+
+[expect]
+no_fall = true
+"""
+
+
+@pytest.mark.parametrize("timing", [True, False])
+def test_a_backward_push_beyond_the_reach_is_survived_only_by_landing_earlier(
+    robot, tmp_path: Path, timing: bool
+) -> None:
+    scenario = parse_scenario(_PUSH.format(timing=str(timing).lower()))
+    log_path = tmp_path / "timed.mcap"
+    result = run_scenario(scenario, robot=robot, log_path=log_path)
+    events = [e for e in read_log(log_path).events if e["kind"] == "step_timing"]
+    if timing:
+        assert not result.fell
+        assert result.retimed_steps >= 1
+        assert len(events) == result.retimed_steps
+        # "<side> landed at T s instead of T0 s (D s early)", T0 - T = D > 0, after the push.
+        words = events[0]["detail"].split()
+        landed_s, planned_s = float(words[3]), float(words[7])
+        assert 3.85 < landed_s < planned_s
+        assert events[0]["t"] == pytest.approx(landed_s, abs=1e-3)
+    else:
+        assert result.fell
+        assert result.retimed_steps == 0 and not events
