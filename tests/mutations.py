@@ -42,6 +42,8 @@ SELECTION = (
     "tests/sim/test_foot_contact.py",
     "tests/sim/test_loop_ik.py",
     "tests/sim/test_step_timing.py",
+    "tests/sim/test_leg_stretch.py",
+    "tests/sim/test_campaign.py::test_the_worst_seeds_found_walk_their_whole_run[72]",
 )
 
 
@@ -197,6 +199,18 @@ MUTATIONS = (
         "landing_early = early is not None and t >= early[0] - 0.25 * self.walk.dt_s",
         "landing_early = False",
         "a retimed step is never landed early: the plan waits for the old touchdown",
+    ),
+    Mutation(
+        "stretch_drop_ignored_by_the_loop", "walker/control/targets.py",
+        "pelvis[2] -= pattern.pelvis_drop_m[k]",
+        "pelvis[2] -= 0.0",
+        "the horizon lowers the pelvis for a stretched leg but the loop's IK never does",
+    ),
+    Mutation(
+        "stretch_ratio_of_the_straight_leg", "walker/control/leg_stretch.py",
+        "    stretch_ratio: float = 0.97",
+        "    stretch_ratio: float = 1.0",
+        "the pelvis comes down only once the leg is already straight",
     ),
 )  # fmt: skip
 

@@ -25,8 +25,10 @@ import mujoco
 import numpy as np
 
 from walker.control.leg_ik import NumericLegIk, leg_ik, rot_z
+from walker.control.leg_stretch import StretchLimits, needed_drop_m, smoothed_drop_m
 from walker.model import SIDES, RobotModel
 from walker.planning.pattern import Pattern, StartConstrainedSolver, apply_correction
+from walker.planning.swing import quintic_blend
 
 
 @dataclass(frozen=True)
@@ -123,6 +125,9 @@ class MultibodyZmp:
             {side: NumericLegIk(robot.chain[side]) for side in SIDES} if robot.leg is None else None
         )
         self._horizon_start_s: float | None = None
+        self.stretch = StretchLimits()
+        # The last horizon's pelvis drop, for continuity at the next regeneration.
+        self._last_drop: tuple[float, np.ndarray] | None = None
         self._home_joints = {
             side: robot.home_qpos[robot.joint_qpos[6 * k : 6 * k + 6]]
             for k, side in enumerate(SIDES)
@@ -132,6 +137,7 @@ class MultibodyZmp:
         """Forget the numeric IK's warm starts: a new episode plans as the first did
         (the same seed, the same result)."""
         self._horizon_start_s = None
+        self._last_drop = None
         if self.numeric_ik is not None:
             for ik in self.numeric_ik.values():
                 ik.reset()
@@ -152,7 +158,32 @@ class MultibodyZmp:
         pos[:, 2] = self.com_height_m
         pos -= R @ self.com_in_pelvis_m
         pos[:, 2] = self.pelvis_height_m
+        if pattern.pelvis_drop_m is not None:
+            pos[:, 2] -= pattern.pelvis_drop_m
         return pos, yaw
+
+    def pelvis_drop(self, pattern: Pattern) -> np.ndarray | None:
+        """The pelvis drop that keeps both legs within reach over the horizon
+        (:mod:`walker.control.leg_stretch`), continuous with the last horizon's at this
+        one's start; ``None`` when no sample needs one."""
+        pos, yaw = self.pelvis_trajectory(replace(pattern, pelvis_drop_m=None))
+        s = pattern.sampled
+        soles = {"left": s.left_foot, "right": s.right_foot}
+        need = needed_drop_m(pos, yaw, soles, self.robot.leg_span, self.stretch.stretch_ratio)
+        dt, t0 = pattern.dt_s, float(pattern.t[0])
+        drop = smoothed_drop_m(need, dt, self.stretch)
+        before = 0.0
+        if self._last_drop is not None:
+            last_t0, last = self._last_drop
+            k = int(round((t0 - last_t0) / dt))
+            before = float(last[k]) if 0 <= k < len(last) else 0.0
+        if before != drop[0]:
+            # Blend from the executing horizon's drop over the rise time.
+            n = min(len(drop), max(2, int(round(self.stretch.smoothing_s / dt))))
+            fade = 1.0 - quintic_blend(np.arange(n) / (n - 1))
+            drop[:n] = np.maximum(drop[:n] + (before - drop[0]) * fade, 0.0)
+        self._last_drop = (t0, drop)
+        return drop if drop.any() else None
 
     def motion(self, pattern: Pattern) -> HorizonMotion:
         """Configurations of the pattern by leg IK, with central differences.
@@ -281,6 +312,9 @@ class MultibodyZmp:
             uncorrected error.
         """
         records: list[dict] = []
+        drop = self.pelvis_drop(pattern)
+        if drop is not None:
+            pattern = replace(pattern, pelvis_drop_m=drop)
         for iteration in range(self.iterations + 1):
             if iteration == self.iterations and not report_final:
                 break

@@ -70,6 +70,8 @@ def body_targets(
             multibody.pelvis_height_m + pelvis_height_offset_m,
         ]
     )
+    if pattern.pelvis_drop_m is not None:
+        pelvis[2] -= pattern.pelvis_drop_m[k]
     return BodyTargets(pelvis, yaw, {"left": s.left_foot[k], "right": s.right_foot[k]})
 
 

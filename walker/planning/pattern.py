@@ -51,6 +51,10 @@ class Pattern:
         foot_modifications_m: One (dx, dy) per ``schedule.steps``: how far the LIP
             generator moved that foot place from the planned one (:math:`p^* - p`);
             empty for the cart-table generator, which places the ZMP where planned.
+        pelvis_drop_m: How far the pelvis comes down below its walking height at each
+            sample where a leg would stretch beyond its reach, shape (N,), m
+            (:mod:`walker.control.leg_stretch`, set by the multi-body correction);
+            ``None``: nowhere.
     """
 
     schedule: Schedule
@@ -63,6 +67,7 @@ class Pattern:
     correction: tuple[dict, ...] = field(default=())
     generator: str = "cart_table"
     foot_modifications_m: tuple[tuple[float, float], ...] = ()
+    pelvis_drop_m: np.ndarray | None = None
 
     @property
     def t(self) -> np.ndarray:
