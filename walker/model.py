@@ -43,6 +43,7 @@ from walker.robots.builder import (
     build_model,
 )
 from walker.robots.description import ModelSource, RobotDescription
+from walker.terrain import Terrain
 
 SIDES: tuple[Side, Side] = ("left", "right")
 __all__ = [
@@ -196,9 +197,30 @@ class RobotModel:
         self._setup(description, Path(path) if path is not None else description.path,
                     build_model(description))  # fmt: skip
 
-    def _setup(self, description: RobotDescription, path: Path, model: mujoco.MjModel) -> None:
+    def with_terrain(self, terrain: Terrain) -> RobotModel:
+        """The same robot on a terrain (:mod:`walker.terrain`): its model with the
+        terrain's geometry, and :attr:`terrain` set. A flat terrain gives ``self``.
+
+        The legs-only model (:attr:`legs`: the IK, the feedforward, the horizon's
+        inverse dynamics) has no contacts to change and stays the flat one.
+        """
+        if terrain == self.terrain:
+            return self
+        view = RobotModel.__new__(RobotModel)
+        view._setup(self.description, self.path, build_model(self.description, terrain), terrain)
+        return view
+
+    def _setup(
+        self,
+        description: RobotDescription,
+        path: Path,
+        model: mujoco.MjModel,
+        terrain: Terrain | None = None,
+    ) -> None:
         """Look up every address on a built model."""
         self.description = description
+        self.terrain = terrain if terrain is not None else Terrain()
+        """The ground the model was built with (flat: the robot's own model)."""
         self.name = description.name
         self.path = path
         self.model = model

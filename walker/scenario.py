@@ -53,6 +53,7 @@ from walker.planning.footsteps import StepLimits, WalkParameters, check_finite, 
 from walker.planning.validation import check_range, require
 from walker.robots import DEFAULT_ROBOT, find_description, robot_names
 from walker.robots.description import RobotDescription
+from walker.terrain import FEATURES, Feature, Terrain
 
 _REACH_KEYS = ("sx_min_m", "sx_max_m", "sy_min_m", "sy_max_m", "stheta_max_rad")
 
@@ -195,6 +196,7 @@ class Scenario:
         robot: The robot the scenario is written for (its commands, CoM height and
             pushes are in that robot's terms; :mod:`walker.retarget` maps them onto
             another robot).
+        terrain: The ground (``[terrain]``); flat when absent.
     """
 
     name: str
@@ -209,6 +211,7 @@ class Scenario:
     text: str = ""
     path: str = "<string>"
     robot: str = DEFAULT_ROBOT
+    terrain: Terrain = Terrain()
 
     def __post_init__(self) -> None:
         require(bool(self.name.strip()), "name", "must be a non-empty string")
@@ -292,6 +295,7 @@ _TOP_KEYS = (
     "push",
     "stabilizer",
     "expect",
+    "terrain",
 )
 # The model's gravity; a component's parameters come from its own sub-table.
 _WALK_HIDDEN = ("gravity_m_s2", "generator_params")
@@ -302,6 +306,16 @@ _STABILIZER_KEYS = tuple(
     f.name for f in dataclasses.fields(StabilizerGains) if f.name != "kind_params"
 )
 _EXPECT_KEYS = (NO_FALL, *(f"{m}_{b}" for m in METRICS for b in ("max", "min")))
+_TERRAIN_KEYS = ("feature",)
+_DEGREE_KEYS = {"angle_rad": "angle_deg"}
+"""Feature fields in radians, given in degrees in the file."""
+
+
+def _feature_keys(cls: type) -> dict[str, str]:
+    """A feature's file keys, each to its field (``kind`` is read first)."""
+    names = [f.name for f in dataclasses.fields(cls) if f.init]
+    return {_DEGREE_KEYS.get(n, n): n for n in names}
+
 
 TABLE_KEYS: Mapping[str, tuple[str, ...]] = {
     "": _TOP_KEYS,
@@ -310,6 +324,7 @@ TABLE_KEYS: Mapping[str, tuple[str, ...]] = {
     "expect": _EXPECT_KEYS,
     "command": _COMMAND_KEYS,
     "push": _PUSH_KEYS,
+    "terrain": _TERRAIN_KEYS,
 }
 """The keys each scenario table allows (``""``: the top level; ``command`` and ``push``
 are the keys of one ``[[command]]`` or ``[[push]]`` entry). A component's own table
@@ -585,6 +600,48 @@ def _parse_expect(path: str, data: object) -> tuple[Expectation, ...]:
     return tuple(expectations)
 
 
+def _parse_feature(path: str, index: int, data: object) -> Feature:
+    prefix = f"terrain.feature[{index}]"
+    if not isinstance(data, dict):
+        raise ScenarioError(path, prefix, f"must be a table, got {_toml_type(data)}")
+    kind = _Table(path, prefix, {"kind": data.get("kind")} if "kind" in data else {}, ("kind",))
+    name = kind.string("kind")
+    if name not in FEATURES:
+        raise kind.error("kind", f"got {name!r}; allowed: {', '.join(map(repr, FEATURES))}")
+    cls = FEATURES[name]
+    keys = _feature_keys(cls)
+    table = _Table(path, prefix, data, ("kind", *keys))
+    types = {f.name: f.type for f in dataclasses.fields(cls)}
+    kwargs: dict[str, Any] = {}
+    for key, field_name in keys.items():
+        if key not in table.data:
+            continue
+        value = getattr(table, _reader(types[field_name]))(key, None)
+        kwargs[field_name] = math.radians(value) if key != field_name else value
+    try:
+        return cls(**kwargs)  # type: ignore[no-any-return]
+    except TypeError:
+        required = {
+            f.name for f in dataclasses.fields(cls) if f.init and f.default is dataclasses.MISSING
+        }
+        missing = [k for k, n in keys.items() if n in required and n not in kwargs]
+        raise table.error(missing[0], f"missing required key for kind {name!r}") from None
+    except FieldError as err:
+        file_key = _DEGREE_KEYS.get(err.key, err.key)
+        message = err.message
+        if file_key != err.key:  # the range in the file's unit
+            message = f"must be an angle in (0, 20] deg, got {kwargs[err.key] * 180 / math.pi:g}"
+        raise table.error(file_key, message) from None
+
+
+def _parse_terrain(path: str, data: object) -> Terrain:
+    table = _Table(path, "terrain", data, _TERRAIN_KEYS)
+    features = tuple(
+        _parse_feature(path, i, entry) for i, entry in enumerate(table.array_of_tables("feature"))
+    )
+    return _build(path, "terrain", Terrain, features=features)  # type: ignore[no-any-return]
+
+
 def parse_scenario(
     text: str, path: str = "<string>", body_names: Collection[str] | None = None
 ) -> Scenario:
@@ -646,6 +703,7 @@ def parse_scenario(
         text=text,
         path=path,
         robot=robot_name,
+        terrain=_parse_terrain(path, data.get("terrain", {})),
     )
 
 

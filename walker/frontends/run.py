@@ -257,6 +257,7 @@ def run_scenario(
             exception names the log.
     """
     robot = robot if robot is not None else RobotModel()
+    robot = robot.with_terrain(scenario.terrain)
     path = Path(log_path) if log_path is not None else default_log_path(scenario.name)
     check_output_path(path, "log")
     video = Path(video_path) if video_path is not None else None

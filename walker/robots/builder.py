@@ -35,6 +35,8 @@ import numpy as np
 
 from walker.errors import ModelError
 from walker.robots.description import SIDES, RobotDescription
+from walker.terrain import Terrain
+from walker.terrain.build import add_terrain
 
 ROOT_JOINT = "root"
 SOLE_SITE = {"left": "left_sole", "right": "right_sole"}
@@ -410,6 +412,7 @@ def _home_keyframe(description: RobotDescription, model: mujoco.MjModel) -> np.n
 
 
 _CACHE: dict[str, mujoco.MjModel] = {}
+_TERRAIN_CACHE: dict[tuple[str, Terrain], mujoco.MjModel] = {}
 
 
 def _cache_key(description: RobotDescription) -> str:
@@ -434,11 +437,13 @@ def _built(description: RobotDescription) -> mujoco.MjModel:
     return _CACHE[key]
 
 
-def _compile(description: RobotDescription) -> mujoco.MjModel:
+def _compile(description: RobotDescription, terrain: Terrain | None = None) -> mujoco.MjModel:
     spec = load_spec(description)
     _check_names(description, spec)
     _add_robot_elements(description, spec)
     _add_scene(spec)
+    if terrain is not None:
+        add_terrain(spec, terrain, SOLE_CONTACT, FLOOR_GEOM)
     try:
         model = spec.compile()
     except ValueError as exc:
@@ -534,11 +539,21 @@ def build_legs_model(description: RobotDescription) -> mujoco.MjModel:
     return copy.deepcopy(_LEGS_CACHE[key])
 
 
-def build_model(description: RobotDescription) -> mujoco.MjModel:
+def build_model(description: RobotDescription, terrain: Terrain | None = None) -> mujoco.MjModel:
     """The compiled model of a description (built once a process; a fresh copy each call).
+
+    Args:
+        description: The robot.
+        terrain: Ground features to lay on the floor (:mod:`walker.terrain.build`);
+            ``None`` or a flat terrain: the robot's own model, unchanged.
 
     Raises:
         ModelError: The source is missing or does not compile, the package is not
             installed, or a named joint or body is not in the model.
     """
-    return copy.deepcopy(_built(description))
+    if terrain is None or terrain.flat:
+        return copy.deepcopy(_built(description))
+    key = (_cache_key(description), terrain)
+    if key not in _TERRAIN_CACHE:
+        _TERRAIN_CACHE[key] = _compile(description, terrain)
+    return copy.deepcopy(_TERRAIN_CACHE[key])
