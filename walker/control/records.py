@@ -16,12 +16,16 @@ from __future__ import annotations
 import enum
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from walker.control.measurement import ZmpMeasurement
 from walker.planning.footsteps import Side
 from walker.planning.online import Regeneration
+
+if TYPE_CHECKING:
+    from walker.control.touchdown import Touchdown
 
 
 class SupportPhase(enum.IntEnum):
@@ -126,6 +130,8 @@ class ControlPeriod:
         regeneration: The pattern regeneration made in this period, or ``None``.
         feet_touching: The two soles are in contact with each other (MuJoCo's
             ``contact`` sensor between the sole geoms).
+        touchdown: A foot touched down off its planned time in this period (early or
+            late, from the F/T sensors), or ``None``.
     """
 
     t_s: float
@@ -146,6 +152,7 @@ class ControlPeriod:
     tau_nm: np.ndarray
     regeneration: Regeneration | None
     feet_touching: bool = False
+    touchdown: Touchdown | None = None
 
     @property
     def zmp_measured_xy(self) -> np.ndarray | None:

@@ -38,6 +38,7 @@ from walker.components.stabilizer import (
     StabilizerOutput,
 )
 from walker.control.feedforward import TorqueFeedforward
+from walker.control.ground_adaptation import GroundAdaptation
 from walker.control.ik import LoopIk
 from walker.control.measurement import ZmpMeasurement, ZmpSensors
 from walker.control.multibody import MultibodyZmp
@@ -51,6 +52,7 @@ from walker.control.targets import (
     support_phase,
     support_weights,
 )
+from walker.control.touchdown import Touchdown, TouchdownDetector
 from walker.errors import ConfigError
 from walker.model import COM_SENSOR, COM_VEL_SENSOR, FEET_CONTACT_SENSOR, SIDES, RobotModel
 from walker.planning.config import WalkConfig
@@ -202,6 +204,14 @@ class WalkingSimulation:
             robot, self.loop.swing_correction_s, gains.ankle_reach_m
         )
         self.feedforward = TorqueFeedforward(robot.legs) if self.loop.torque_feedforward else None
+        self.touchdowns = TouchdownDetector()
+        """Early and late touchdowns from the F/T sensors (counted over the run)."""
+        self.ground: GroundAdaptation | None = (
+            GroundAdaptation(self.touchdowns)
+            if self.stabilizer is not None and gains.touchdown_adaptation
+            else None
+        )
+        """Closed loop: the sole and pelvis targets follow the ground the feet find."""
         self._feet_contact_adr = robot.sensor[FEET_CONTACT_SENSOR][0]
         self.weight_n = robot.total_mass_kg * float(-self.model.opt.gravity[2])
         self.joint_residual = np.zeros(len(robot.joint_names))
@@ -239,6 +249,9 @@ class WalkingSimulation:
             self.stabilizer.reset()
         self.swing_correction.reset()
         self.push_recovery.reset()
+        self.touchdowns.reset()
+        if self.ground is not None:
+            self.ground.reset()
         left, right = stance_footsteps(
             x_m=0.0, y_m=0.0, width_m=float(np.ptp(self._sole_positions()[:, 1]))
         )
@@ -311,6 +324,10 @@ class WalkingSimulation:
         pattern = self.planner.pattern
         k = pattern.index(t)
         support = support_phase(pattern, k)
+        touchdown = self._detect_touchdown(t, support, sensed)
+        if self.ground is not None:
+            z_soles = {s: float(self.data.site_xpos[self.robot.sole_site[s], 2]) for s in SIDES}
+            self.ground.update(t, self.walk.dt_s, support, touchdown, z_soles)
         com_ref = self._com_ref_now if self._com_ref_now is not None else sensed.p_world_com
         dcm_error = dcm_error_xy(
             sensed.p_world_com, sensed.v_world_com, com_ref, self._com_ref_vel, self.walk.omega
@@ -322,6 +339,7 @@ class WalkingSimulation:
                 _PushRecoveryInput(t, pattern, k, support, stance, dcm_error, self.limits)
             )
         now = self._adjusted(body_targets(pattern, k, self.multibody, self._height_offset(t)), t)
+        now = self._on_ground(now, k)
         out = self._stabilize(t, k, now.soles, support, sensed, com_ref, dcm_error)
         zmp_command = out.zmp_command if out is not None else pattern.zmp_planned[k].copy()
         ik_error_m, q_ref = self._solve_ik(k, out)
@@ -336,6 +354,8 @@ class WalkingSimulation:
         record = self._record(
             t, sensed, com_ref, k, support, dcm_error, zmp_command, ik_error_m, q_ref, regeneration,
         )  # fmt: skip
+        if touchdown is not None:
+            record = replace(record, touchdown=touchdown)
         self._actuate(k, q_ref)
         return record
 
@@ -345,6 +365,45 @@ class WalkingSimulation:
         meas = self.sensors.measure(d)
         self.last_measurement = meas
         return _Sensed(meas, robot.sensor_data(d, COM_SENSOR), robot.sensor_data(d, COM_VEL_SENSOR))
+
+    def _detect_touchdown(
+        self, t: float, support: SupportPhase, sensed: _Sensed
+    ) -> Touchdown | None:
+        """Stage 1 too: a swing foot that met the ground off its planned time."""
+        feet = sensed.measurement.feet
+        upcoming: dict[Side, float | None] = {"left": None, "right": None}
+        for planned in self.planner.pattern.schedule.steps:
+            side = planned.step.side
+            if upcoming[side] is None and planned.t_touchdown_s >= t - 1e-9:
+                upcoming[side] = planned.t_touchdown_s
+        return self.touchdowns.update(
+            t, support, {s: feet[s].ft_normal_force_n for s in SIDES}, upcoming
+        )
+
+    def _on_ground(self, targets: BodyTargets, k: int) -> BodyTargets:
+        """The targets at sample ``k`` lifted onto the ground the feet found
+        (:class:`~walker.control.ground_adaptation.GroundAdaptation`); unchanged, the
+        very same arrays, while every touchdown was on time."""
+        ground = self.ground
+        if ground is None:
+            return targets
+        support = support_phase(self.planner.pattern, k)
+        offsets: dict[Side, float] = {
+            s: ground.sole_offset_m(s, float(targets.soles[s][2]), support.supports(s))
+            for s in SIDES
+        }
+        weights = support_weights(self.planner.pattern, k)
+        lift = ground.pelvis_offset_m({"left": weights["left"], "right": weights["right"]})
+        if lift == 0.0 and all(o == 0.0 for o in offsets.values()):
+            return targets
+        soles: dict[str, np.ndarray] = {}
+        for side in SIDES:
+            sole = targets.soles[side].copy()
+            sole[2] += offsets[side]
+            soles[side] = sole
+        pelvis = targets.p_world_pelvis.copy()
+        pelvis[2] += lift
+        return replace(targets, p_world_pelvis=pelvis, soles=soles)
 
     def _height_offset(self, t_s: float) -> float:
         return height_offset_m(t_s, self.height_change_m, self.walk.height_transition_s)
@@ -461,6 +520,7 @@ class WalkingSimulation:
             self._height_offset(self.time_s + lead * self.walk.dt_s),
         )
         ahead = self._adjusted(ahead, self.time_s + lead * self.walk.dt_s)
+        ahead = self._on_ground(ahead, k + lead)
         soles = ahead.soles
         if out is not None:
             soles = self.swing_correction.apply(soles, out.height_offsets)

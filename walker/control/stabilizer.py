@@ -91,6 +91,11 @@ class StabilizerGains:
         force_damping_ns_m: D_z, N s/m.
         force_return_time_s: T_z.
         max_height_offset_m: Bound of the height difference.
+        touchdown_adaptation: Let the soles and the pelvis follow the ground the feet
+            find at an early or late touchdown (the loop's
+            :class:`~walker.control.ground_adaptation.GroundAdaptation`, closed loop
+            only). Off by default: on the flat floor a push also makes touchdowns
+            early or late, and walker's push responses are tuned without it.
     """
 
     enabled: bool = True
@@ -110,6 +115,7 @@ class StabilizerGains:
     force_damping_ns_m: float = 6.0e4
     force_return_time_s: float = 0.3
     max_height_offset_m: float = 0.01
+    touchdown_adaptation: bool = False
 
     def __post_init__(self) -> None:
         for key, registry in (("kind", STABILIZERS), ("push_recovery", PUSH_RECOVERIES)):

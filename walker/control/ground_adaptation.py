@@ -1,0 +1,116 @@
+"""Feet that find the ground where it is: the response to an early or late touchdown.
+
+The planner knows the flat floor; a hidden step or a bump puts the ground
+:math:`e_s` above (or below) where foot s was planned to land. The force difference
+control absorbs a centimetre (``max_height_offset_m``); beyond that the leg would keep
+pressing a sole that landed early down into the ground, or leave one that finds no
+ground hanging above it. After Kajita et al. (2010, the HRP-4C walking paper), the
+loop adapts the sole targets at each touchdown off the plan
+(:class:`~walker.control.touchdown.TouchdownDetector`):
+
+* **early**: the sole stops where it met the ground. Its height above the plan's
+  ground, :math:`z_s - 0`, becomes :math:`e_s`, and until the foot lifts again its
+  target is :math:`e_s` instead of the swing's remaining descent;
+* **late**: once the planned touchdown has passed by the detector's tolerance with no
+  load, the airborne sole keeps descending at :data:`SEARCH_SPEED_M_S` (to at most
+  :data:`SEARCH_DEPTH_M` below the plan) until it is loaded; where it then stands is
+  :math:`e_s`;
+* in the swings that follow, the sole moves on the plan's path lifted by :math:`e_s`
+  (it starts from the ground it stands on), and the pelvis is lifted by the support
+  weighted mean :math:`\\sum_s w_s e_s`, continuous because the weights ramp in
+  double support, so the legs keep their planned length over the ground they stand
+  on.
+
+With every touchdown on time (flat ground) all offsets stay exactly zero: the targets
+are the plan's, bit for bit. The plan's ground is z = 0 (terrain the planner is told
+of is not adapted to here).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+from walker.control.records import SupportPhase
+from walker.control.touchdown import Timing, Touchdown, TouchdownDetector
+from walker.planning.footsteps import Side
+
+SEARCH_SPEED_M_S = 0.15
+"""Descent speed of a sole that has not found the ground at its planned touchdown, m/s."""
+SEARCH_DEPTH_M = 0.06
+"""Deepest a sole searches below its planned ground, m."""
+GROUND_ERROR_MAX_M = 0.12
+"""Bound of the ground error e_s, m."""
+
+
+class GroundAdaptation:
+    """Sole and pelvis height offsets from the touchdowns off the plan.
+
+    Args:
+        detector: The loop's touchdown detector (its airborne feet and their planned
+            touchdowns).
+    """
+
+    def __init__(self, detector: TouchdownDetector) -> None:
+        self.detector = detector
+        self.reset()
+
+    def reset(self) -> None:
+        """Both feet on the plan's ground."""
+        self.ground_error_m: dict[Side, float] = {"left": 0.0, "right": 0.0}
+        self._search_m: dict[Side, float] = {"left": 0.0, "right": 0.0}
+        self._landed_early: dict[Side, bool] = {"left": False, "right": False}
+
+    def update(
+        self,
+        t_s: float,
+        dt_s: float,
+        support: SupportPhase,
+        touchdown: Touchdown | None,
+        z_world_sole_m: Mapping[Side, float],
+    ) -> None:
+        """One control period, after the detector's.
+
+        Args:
+            t_s: Time, s.
+            dt_s: The control period, s.
+            support: The planned support phase now.
+            touchdown: The detector's event of this period, if any.
+            z_world_sole_m: The measured sole heights, m.
+        """
+        for side in ("left", "right"):
+            planned = self.detector.planned_touchdown_s(side)
+            if planned is not None:  # airborne in a swing
+                self._landed_early[side] = False
+                if t_s > planned + self.detector.tolerance_s:
+                    self._search_m[side] = max(
+                        self._search_m[side] - SEARCH_SPEED_M_S * dt_s, -SEARCH_DEPTH_M
+                    )
+        if touchdown is None:
+            return
+        side = touchdown.side
+        e = min(max(float(z_world_sole_m[side]), -GROUND_ERROR_MAX_M), GROUND_ERROR_MAX_M)
+        self.ground_error_m[side] = e
+        self._search_m[side] = 0.0
+        self._landed_early[side] = touchdown.timing is Timing.EARLY and not support.supports(side)
+
+    def sole_offset_m(self, side: Side, planned_height_m: float, supporting: bool) -> float:
+        """What to add to the planned sole height now.
+
+        Args:
+            side: The foot.
+            planned_height_m: The planned sole height above the plan's ground, m.
+            supporting: The plan has the foot on the ground now.
+        """
+        if self._landed_early[side] and supporting:
+            self._landed_early[side] = False  # the plan has caught up
+        offset = self.ground_error_m[side] + self._search_m[side]
+        if self._landed_early[side]:
+            offset -= planned_height_m
+        return offset
+
+    def pelvis_offset_m(self, weights: Mapping[Side, float]) -> float:
+        """The support-weighted mean ground error, :math:`\\sum_s w_s e_s`, m."""
+        e = self.ground_error_m
+        if e["left"] == 0.0 and e["right"] == 0.0:
+            return 0.0
+        return weights["left"] * e["left"] + weights["right"] * e["right"]
