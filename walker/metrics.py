@@ -75,6 +75,8 @@ class StateSeries:
         contact: Whether each foot (left, right) is in contact, (N, 2).
         soles: Measured sole x, y (m) and yaw (rad) per foot (left, right), (N, 2, 3).
         feet_touching: Whether the two soles touch each other, (N,).
+        touchdown_dt_s: Measured minus planned touchdown time of a touchdown off the
+            plan (negative: early), (N,), s; NaN in the other periods.
     """
 
     t_s: np.ndarray
@@ -86,6 +88,7 @@ class StateSeries:
     contact: np.ndarray
     soles: np.ndarray
     feet_touching: np.ndarray | None = None
+    touchdown_dt_s: np.ndarray | None = None
 
     @classmethod
     def from_records(cls, records: Sequence[ControlPeriod]) -> StateSeries:
@@ -111,6 +114,10 @@ class StateSeries:
             contact=np.array([[r.in_contact(s) for s in _FEET] for r in records]).reshape(n, 2),
             soles=soles,
             feet_touching=np.array([r.feet_touching for r in records], dtype=bool),
+            touchdown_dt_s=np.array(
+                [math.nan if r.touchdown is None else r.touchdown.dt_s for r in records],
+                dtype=float,
+            ),
         )
 
     @classmethod
@@ -137,6 +144,10 @@ class StateSeries:
             soles=soles,
             # Logs from before the soles could touch have no such field: never.
             feet_touching=np.array([bool(s.get("feet_touching", False)) for s in states]),
+            touchdown_dt_s=np.array(
+                [float((s.get("touchdown") or {}).get("dt_s", math.nan)) for s in states],
+                dtype=float,
+            ),
         )
 
 
@@ -158,6 +169,9 @@ class RunMetrics:
         samples: Number of states.
         contact_samples: Number of states with a measured ZMP (a foot on the ground).
         foot_contacts: Times the soles came into contact with each other.
+        touchdowns_early: Touchdowns before the plan by more than the detector's
+            tolerance (:mod:`walker.control.touchdown`).
+        touchdowns_late: Touchdowns after the plan by more than it.
     """
 
     zmp_error_rms_mm: float
@@ -171,6 +185,8 @@ class RunMetrics:
     samples: int
     contact_samples: int
     foot_contacts: int = 0
+    touchdowns_early: int = 0
+    touchdowns_late: int = 0
 
     def as_dict(self) -> dict[str, float | int | None]:
         """The fields as plain Python numbers, with NaN as ``None`` so it dumps as JSON."""
@@ -236,6 +252,8 @@ def compute_metrics(series: StateSeries, sole_size_m: Sequence[float]) -> RunMet
         if not math.isnan(margin):
             margins_m.append(margin)
 
+    dt = series.touchdown_dt_s if series.touchdown_dt_s is not None else np.zeros(0)
+    dt = dt[~np.isnan(dt)]
     distance_m = _xy_distance(series.com_xy)
     distance_planned_m = _xy_distance(series.com_planned_xy)
     ratio = abs(distance_m - distance_planned_m) / max(distance_planned_m, _MIN_PLANNED_DISTANCE_M)
@@ -252,6 +270,8 @@ def compute_metrics(series: StateSeries, sole_size_m: Sequence[float]) -> RunMet
         samples=n,
         contact_samples=int(np.count_nonzero(has_zmp)),
         foot_contacts=foot_contact_onsets(series.feet_touching),
+        touchdowns_early=int(np.count_nonzero(dt < 0)),
+        touchdowns_late=int(np.count_nonzero(dt > 0)),
     )
 
 

@@ -66,6 +66,8 @@ METRICS: tuple[str, ...] = (
     "distance_error_ratio",
     "sim_time_s",
     "foot_contacts",
+    "touchdowns_early",
+    "touchdowns_late",
 )
 """Run metrics an ``[expect]`` table may bound, as ``<metric>_max`` or ``<metric>_min``."""
 

@@ -53,6 +53,7 @@ def _run_summary(result: dict[str, Any]) -> str:
         "zmp_error_rms_mm", "zmp_error_max_mm", "zmp_margin_min_mm", "ft_zmp_rms_mm",
         "distance_m", "distance_planned_m", "distance_error_ratio", "steps",
         "max_step_offset_m", "ik_error_max_mm", "regeneration_ms_median",
+        "touchdowns_early", "touchdowns_late",
     ):  # fmt: skip
         rows.append((name, format_value(result[name]), "", ""))
     lines = [head, table(rows)]

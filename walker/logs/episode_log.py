@@ -109,8 +109,9 @@ def measured_support_polygon(record: ControlPeriod, sole_size_m: Sequence[float]
 
 
 def state_message(record: ControlPeriod) -> dict[str, Any]:
-    """The ``/walker/state`` message of one control period."""
-    return {
+    """The ``/walker/state`` message of one control period (with ``touchdown``, side,
+    ``early``/``late`` and Δt, in a period where a foot touched down off the plan)."""
+    out: dict[str, Any] = {
         "t": record.t_s,
         "com": record.p_world_com.tolist(),
         "com_planned": record.p_world_com_planned.tolist(),
@@ -133,6 +134,10 @@ def state_message(record: ControlPeriod) -> dict[str, Any]:
         "ik_error_m": record.ik_error_m,
         "feet_touching": record.feet_touching,
     }
+    if record.touchdown is not None:  # only then: a flat walk's states stay as they were
+        td = record.touchdown
+        out["touchdown"] = {"side": td.side, "timing": td.timing.value, "dt_s": td.dt_s}
+    return out
 
 
 class EpisodeLog:
@@ -236,6 +241,8 @@ class EpisodeLog:
         if record.feet_touching and not self._feet_touching:
             w.event(t, "foot_contact", "the soles touch each other")
         self._feet_touching = record.feet_touching
+        if record.touchdown is not None:
+            w.event(t, "touchdown", record.touchdown.describe())
         w.joints(t, self.joint_names, record.q_rad, record.q_ref_rad, record.tau_nm)
         regeneration = record.regeneration
         if regeneration is not None:

@@ -138,6 +138,20 @@ STATE_SCHEMA: dict[str, Any] = {
             "type": "boolean",
             "description": "whether the two soles touch each other",
         },
+        "touchdown": {
+            "type": "object",
+            "description": "a foot touched down off its planned time in this period "
+            "(present only then; F/T sensors)",
+            "properties": {
+                "side": {"type": "string", "enum": ["left", "right"]},
+                "timing": {"type": "string", "enum": ["early", "late"]},
+                "dt_s": {
+                    "type": "number",
+                    "description": "measured minus planned touchdown time, s",
+                },
+            },
+            "required": ["side", "timing", "dt_s"],
+        },
     },
     "required": [*STATE_REQUIRED_FIELDS, "has_zmp_measured", "has_zmp_ft"],
     "additionalProperties": False,
