@@ -32,6 +32,8 @@ from walker.logs.scene import (
     robot_bodies,
     robot_entities,
     robot_geoms,
+    stamp,
+    terrain_entity,
 )
 from walker.logs.writer import McapLogWriter
 from walker.model import SIDES, RobotModel
@@ -183,6 +185,7 @@ class EpisodeLog:
         self.body_names = [robot.model.body(b).name for b in self.bodies]
         self._tf = FrameTransformsBuffer("world", self.body_names)
         self.geoms = robot_geoms(robot)
+        self._terrain = terrain_entity(robot)
         self._periods = 0
         self._pending: list[tuple[ControlPeriod, tuple[np.ndarray, np.ndarray] | None]] = []
         self._pattern: Pattern | None = None
@@ -193,7 +196,7 @@ class EpisodeLog:
         self._write_pending()
         self._pattern = pattern
         self._t_latest_s = float(t_s)
-        self.writer.robot(t_s, robot_entities(self.geoms, t_s))
+        self.writer.robot(t_s, self._robot_entities(t_s))
         self.writer.event(t_s, "start", name)
         self.writer.footsteps(t_s, footstep_records(pattern.schedule.steps), pattern.solve_ms)
 
@@ -261,7 +264,7 @@ class EpisodeLog:
         if self._periods % MARKERS_EVERY == 0:
             self._markers(record)
         if self._periods % ROBOT_EVERY == 0 and self._periods > 0:
-            w.robot(t, robot_entities(self.geoms, t))
+            w.robot(t, self._robot_entities(t))
         self._periods += 1
 
     def end(self, end: EpisodeEnd) -> None:
@@ -280,6 +283,15 @@ class EpisodeLog:
         self.writer.event(t_s, "end", detail)
 
     # ------------------------------------------------------------------ helpers
+    def _robot_entities(self, t: float) -> list[Any]:
+        """The robot's entities, and the terrain's where it is not flat (on the same
+        topic, re-sent with them so that a viewer that seeks finds it)."""
+        entities = robot_entities(self.geoms, t)
+        if self._terrain is not None:
+            self._terrain.timestamp.CopyFrom(stamp(t))
+            entities.append(self._terrain)
+        return entities
+
     def _markers(self, record: ControlPeriod) -> None:
         assert self._pattern is not None
         upcoming = [

@@ -25,6 +25,7 @@ from foxglove_schemas_protobuf.Quaternion_pb2 import Quaternion
 from foxglove_schemas_protobuf.SceneEntity_pb2 import SceneEntity
 from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
 from foxglove_schemas_protobuf.SpherePrimitive_pb2 import SpherePrimitive
+from foxglove_schemas_protobuf.TriangleListPrimitive_pb2 import TriangleListPrimitive
 from foxglove_schemas_protobuf.Vector3_pb2 import Vector3
 from google.protobuf.duration_pb2 import Duration
 from google.protobuf.timestamp_pb2 import Timestamp
@@ -382,3 +383,59 @@ def _geom_record(m: Any, g: int) -> dict[str, Any]:
         "quat_wxyz": m.geom_quat[g].tolist(),
         "rgba": m.geom_rgba[g].tolist(),
     }
+
+
+TERRAIN_PREFIX = "terrain/"
+"""Name prefix of the terrain's geoms (:mod:`walker.terrain.build`)."""
+TERRAIN_ENTITY_ID = "terrain"
+
+
+def terrain_entity(robot: RobotModel, t: float = 0.0) -> SceneEntity | None:
+    """The terrain's surfaces as one world-frame entity (id ``"terrain"``), or ``None``
+    on the flat floor.
+
+    Boxes (steps, treads, landings, inclines) are cubes at their MuJoCo poses; a height
+    field is a triangle list, two triangles a grid cell, as MuJoCo joins its nodes.
+    """
+    import mujoco
+
+    m = robot.model
+    geoms = [g for g in range(m.ngeom) if (m.geom(g).name or "").startswith(TERRAIN_PREFIX)]
+    if not geoms:
+        return None
+    entity = SceneEntity(
+        timestamp=stamp(t), frame_id=WORLD_FRAME, id=TERRAIN_ENTITY_ID, lifetime=Duration()
+    )
+    for g in geoms:
+        color = _color(m.geom_rgba[g])
+        pos, quat = m.geom_pos[g], m.geom_quat[g]
+        if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX:
+            size = vector3(2.0 * m.geom_size[g])
+            entity.cubes.append(CubePrimitive(pose=_pose(pos, quat), size=size, color=color))
+        elif m.geom_type[g] == mujoco.mjtGeom.mjGEOM_HFIELD:
+            entity.triangles.append(_hfield_triangles(m, int(m.geom_dataid[g]), pos, color))
+    return entity
+
+
+def _hfield_triangles(m: Any, h: int, pos: Vector, color: Color) -> TriangleListPrimitive:
+    """A height field's surface: node (i, j) at x = -sx + 2 sx j / (ncol - 1), y = -sy +
+    2 sy i / (nrow - 1), z = sz data[i, j]; cells split along their (0, 0)-(1, 1)
+    diagonal."""
+    rows, cols = int(m.hfield_nrow[h]), int(m.hfield_ncol[h])
+    sx, sy, sz, _ = (float(v) for v in m.hfield_size[h])
+    start = int(m.hfield_adr[h])
+    z = np.asarray(m.hfield_data[start : start + rows * cols]).reshape(rows, cols) * sz
+    xs = np.linspace(-sx, sx, cols)
+    ys = np.linspace(-sy, sy, rows)
+    points = [
+        Point3(x=float(xs[j]), y=float(ys[i]), z=float(z[i, j]))
+        for i in range(rows)
+        for j in range(cols)
+    ]
+    indices: list[int] = []
+    for i in range(rows - 1):
+        for j in range(cols - 1):
+            a, b = i * cols + j, i * cols + j + 1
+            c, d = (i + 1) * cols + j, (i + 1) * cols + j + 1
+            indices += [a, b, d, a, d, c]
+    return TriangleListPrimitive(pose=_pose(pos), points=points, color=color, indices=indices)
