@@ -1,0 +1,134 @@
+"""Terrain in the simulation: the built model holds the geometry the terrain query
+describes, and the robot walks the unknown-terrain scenarios (about 8 s of runs)."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
+from mcap.reader import make_reader
+
+from walker.frontends.run import run_scenario
+from walker.logs.reader import read_log
+from walker.metrics import StateSeries, compute_metrics
+from walker.model import RobotModel
+from walker.robots.builder import build_model
+from walker.scenario import load_scenario, with_overrides
+from walker.terrain import Friction, Rough, Slope, Stairs, Step, Terrain
+
+pytestmark = pytest.mark.sim
+
+TERRAIN_DIR = Path(__file__).resolve().parents[2] / "scenarios" / "terrain"
+RAY_TOL_M = 1e-6  # the height field is stored in float32
+MIXED = Terrain(
+    (
+        Step(0.5, 0.02, 0.6),
+        Stairs(1.3, 0.1, 0.25, 2, landing_m=0.5),
+        Slope(3.0, math.radians(10.0), 0.6, mu_ground=0.7),
+        Rough(5.2, 0.8, 0.01, width_m=1.0, seed=3),
+        Friction(0.4),
+    )
+)
+
+
+@pytest.fixture(scope="module")
+def mixed(robot: RobotModel) -> RobotModel:
+    return robot.with_terrain(MIXED)
+
+
+def test_a_flat_terrain_is_the_robots_own_model(robot: RobotModel) -> None:
+    assert robot.with_terrain(Terrain()) is robot
+    flat, own = build_model(robot.description, Terrain()), build_model(robot.description)
+    assert (flat.ngeom, flat.nhfield, flat.nq) == (own.ngeom, own.nhfield, own.nq)
+    np.testing.assert_array_equal(flat.geom_friction, own.geom_friction)
+
+
+def test_the_model_holds_every_features_geoms(mixed: RobotModel, robot: RobotModel) -> None:
+    m = mixed.model
+    names = {m.geom(g).name for g in range(m.ngeom)}
+    assert {"terrain/0/0", "terrain/1/0", "terrain/1/2", "terrain/1/4"} <= names
+    assert {"terrain/2/up", "terrain/2/landing", "terrain/2/down", "terrain/3/hfield"} <= names
+    assert m.nhfield == 1 and m.hfield("terrain/3").nrow[0] == MIXED.features[3].shape[0]
+    assert m.ngeom == robot.model.ngeom + 10  # 1 + 5 treads and landing + 3 + 1
+    floor = m.geom("floor")
+    assert floor.friction[0] == 0.4 and floor.priority[0] == 2
+    slope = m.geom("terrain/2/up")
+    assert slope.friction[0] == 0.7 and slope.priority[0] == 2
+    assert m.geom("terrain/0/0").priority[0] == 0  # the sole's contact decides
+    assert m.nq == robot.model.nq
+
+
+def test_the_model_surface_is_the_terrain_query(mixed: RobotModel) -> None:
+    """Rays cast down onto the built model hit the heights the query gives."""
+    m = mixed.model
+    d = mujoco.MjData(m)
+    mujoco.mj_forward(m, d)
+    rng = np.random.default_rng(0)
+    geom = np.zeros(1, np.int32)
+    for x, y in rng.uniform([0.3, -0.45], [6.2, 0.45], size=(400, 2)):
+        distance = mujoco.mj_ray(m, d, np.array([x, y, 1.0]), np.array([0.0, 0.0, -1.0]),
+                                 None, 1, -1, geom)  # fmt: skip
+        assert 1.0 - distance == pytest.approx(float(MIXED.height_m(x, y)), abs=RAY_TOL_M)
+
+
+def test_the_robot_stands_on_a_terrain_model(mixed: RobotModel) -> None:
+    d = mujoco.MjData(mixed.model)
+    mixed.reset_home(d)
+    mujoco.mj_step(mixed.model, d, nstep=300)
+    assert not d.warning.number.any()
+    assert d.xpos[mixed.pelvis_body][2] > 0.9 * mixed.model.key("home").qpos[2]
+
+
+def test_a_hidden_step_is_met_early_logged_and_absorbed(tmp_path: Path) -> None:
+    scenario = load_scenario(TERRAIN_DIR / "step_unknown.toml")
+    log = tmp_path / "step.mcap"
+    result = run_scenario(scenario, log_path=log)
+    assert result.passed and not result.fell
+    assert result.touchdowns_early >= 2
+    events = [e for e in read_log(log).events if e["kind"] == "touchdown"]
+    assert len(events) == result.touchdowns_early + result.touchdowns_late
+    assert "early by" in events[0]["detail"]
+    metrics = compute_metrics(StateSeries.from_log(read_log(log).states), (0.24, 0.14))
+    assert metrics.touchdowns_early == result.touchdowns_early
+    with open(log, "rb") as f:
+        _, _, message = next(make_reader(f).iter_messages(topics=["/robot"]))
+    scene = SceneUpdate.FromString(message.data)
+    (terrain,) = [e for e in scene.entities if e.id == "terrain"]
+    assert len(terrain.cubes) == 1
+
+
+def test_the_ground_adaptation_and_the_stabilizer_are_what_absorbs_the_step(
+    tmp_path: Path,
+) -> None:
+    """Without the adaptation the soles keep landing early and the ZMP error doubles;
+    open loop, the robot falls."""
+    scenario = load_scenario(TERRAIN_DIR / "step_unknown.toml")
+    adapted = run_scenario(scenario, log_path=tmp_path / "a.mcap")
+    gains = dataclasses.replace(scenario.stabilizer, touchdown_adaptation=False)
+    result = run_scenario(with_overrides(scenario, stabilizer=gains), log_path=tmp_path / "b.mcap")
+    assert not result.passed
+    assert result.touchdowns_early > adapted.touchdowns_early
+    assert result.zmp_error_rms_mm > 1.5 * adapted.zmp_error_rms_mm
+    open_loop = run_scenario(scenario, log_path=tmp_path / "c.mcap", stabilizer=False)
+    assert open_loop.fell
+
+
+def test_flat_ground_with_low_friction_has_no_touchdown_events(tmp_path: Path) -> None:
+    scenario = load_scenario(TERRAIN_DIR / "low_friction.toml")
+    result = run_scenario(scenario, log_path=tmp_path / "mu.mcap")
+    assert result.passed
+    assert (result.touchdowns_early, result.touchdowns_late) == (0, 0)
+    assert not [e for e in read_log(tmp_path / "mu.mcap").events if e["kind"] == "touchdown"]
+
+
+def test_the_rough_patch_is_crossed(tmp_path: Path) -> None:
+    result = run_scenario(
+        load_scenario(TERRAIN_DIR / "rough_unknown.toml"), log_path=tmp_path / "r.mcap"
+    )
+    assert result.passed and not result.fell
+    assert result.distance_m > 1.8

@@ -1,0 +1,115 @@
+"""Touchdown detection and the ground adaptation on synthetic swings (no MuJoCo)."""
+
+from __future__ import annotations
+
+import pytest
+
+from walker.control.ground_adaptation import SEARCH_SPEED_M_S, GroundAdaptation
+from walker.control.records import SupportPhase
+from walker.control.touchdown import TOUCHDOWN_TOLERANCE_S, Timing, TouchdownDetector
+
+DT_S = 0.005
+WEIGHT_N = 550.0
+SWING = (1.0, 1.7)  # the left foot's planned swing: lift-off and touchdown, s
+
+
+def _support(t: float) -> SupportPhase:
+    return SupportPhase.RIGHT if SWING[0] <= t < SWING[1] else SupportPhase.DOUBLE
+
+
+def _walk(touchdown_s: float, detector: TouchdownDetector, ground: GroundAdaptation | None = None):
+    """The left foot swings over SWING and is loaded again at ``touchdown_s``."""
+    events = []
+    t = 0.5
+    while t < 2.5:
+        loaded = not (SWING[0] + 0.02 <= t < touchdown_s)
+        forces = {"left": WEIGHT_N if loaded else 0.0, "right": WEIGHT_N}
+        upcoming = {"left": SWING[1] if t <= SWING[1] else None, "right": None}
+        event = detector.update(t, _support(t), forces, upcoming)
+        if ground is not None:
+            ground.update(t, DT_S, _support(t), event, {"left": 0.02, "right": 0.0})
+        if event is not None:
+            events.append(event)
+        t = round(t + DT_S, 9)
+    return events
+
+
+def test_on_time_touchdowns_report_nothing() -> None:
+    detector = TouchdownDetector()
+    assert _walk(SWING[1] + 0.5 * TOUCHDOWN_TOLERANCE_S, detector) == []
+    assert (detector.early, detector.late) == (0, 0)
+
+
+@pytest.mark.parametrize(("offset_s", "timing"), [(-0.15, Timing.EARLY), (0.08, Timing.LATE)])
+def test_off_plan_touchdowns_are_reported_once(offset_s: float, timing: Timing) -> None:
+    detector = TouchdownDetector()
+    events = _walk(SWING[1] + offset_s, detector)
+    assert len(events) == 1
+    (event,) = events
+    assert event.side == "left" and event.timing is timing
+    assert event.dt_s == pytest.approx(offset_s, abs=DT_S)
+    assert event.t_planned_s == SWING[1]
+    assert f"left {timing.value} by" in event.describe()
+
+
+def test_a_scuff_at_lift_off_is_not_a_touchdown() -> None:
+    """Loaded again in the swing's first half (a sole dragging as it lifts): no event."""
+    detector = TouchdownDetector()
+    assert _walk(SWING[0] + 0.2, detector) == []
+
+
+def test_an_early_sole_stops_where_it_met_the_ground() -> None:
+    detector = TouchdownDetector()
+    ground = GroundAdaptation(detector)
+    _walk(SWING[1] - 0.15, detector, ground)
+    assert ground.ground_error_m["left"] == 0.02
+    # Later swings run 20 mm higher; so does the pelvis over the left foot.
+    assert ground.sole_offset_m("left", 0.0, True) == pytest.approx(0.02)
+    assert ground.pelvis_offset_m({"left": 1.0, "right": 0.0}) == pytest.approx(0.02)
+    assert ground.pelvis_offset_m({"left": 0.0, "right": 1.0}) == 0.0
+
+
+def test_the_early_sole_holds_its_height_until_the_plan_catches_up() -> None:
+    detector = TouchdownDetector()
+    ground = GroundAdaptation(detector)
+    t = SWING[0]
+    while t < SWING[1] - 0.1:  # airborne, then loaded 0.1 s early
+        detector.update(
+            t, _support(t), {"left": 0.0, "right": WEIGHT_N}, {"left": SWING[1], "right": None}
+        )
+        ground.update(t, DT_S, _support(t), None, {"left": 0.05, "right": 0.0})
+        t = round(t + DT_S, 9)
+    event = detector.update(
+        t, _support(t), {"left": WEIGHT_N, "right": WEIGHT_N}, {"left": SWING[1], "right": None}
+    )
+    assert event is not None and event.timing is Timing.EARLY
+    ground.update(t, DT_S, _support(t), event, {"left": 0.03, "right": 0.0})
+    # The plan still descends (10 mm left): the target stays at the 30 mm contact.
+    assert 0.01 + ground.sole_offset_m("left", 0.01, False) == pytest.approx(0.03)
+    assert ground.sole_offset_m("left", 0.0, True) == pytest.approx(0.03)
+
+
+def test_a_late_sole_searches_down_at_the_search_speed() -> None:
+    detector = TouchdownDetector()
+    ground = GroundAdaptation(detector)
+    t = SWING[0]
+    while t < SWING[1] + TOUCHDOWN_TOLERANCE_S + 0.1:
+        detector.update(
+            t,
+            _support(t),
+            {"left": 0.0, "right": WEIGHT_N},
+            {"left": SWING[1] if t <= SWING[1] else None, "right": None},
+        )
+        ground.update(t, DT_S, _support(t), None, {"left": 0.0, "right": 0.0})
+        t = round(t + DT_S, 9)
+    assert ground.sole_offset_m("left", 0.0, True) == pytest.approx(
+        -SEARCH_SPEED_M_S * 0.1, abs=2 * SEARCH_SPEED_M_S * DT_S
+    )
+
+
+def test_flat_ground_leaves_every_offset_exactly_zero() -> None:
+    detector = TouchdownDetector()
+    ground = GroundAdaptation(detector)
+    _walk(SWING[1], detector, ground)
+    assert ground.sole_offset_m("left", 0.03, False) == 0.0
+    assert ground.pelvis_offset_m({"left": 0.5, "right": 0.5}) == 0.0
