@@ -163,13 +163,14 @@ def test_step_height_is_its_rise_on_the_platform_only() -> None:
 def test_stairs_climb_and_descend_tread_by_tread() -> None:
     stairs = Stairs(1.0, 0.1, 0.25, 4, landing_m=0.5)
     terrain = Terrain((stairs,))
-    up = [terrain.height_m(1.0 + 0.25 * i + 0.1, 0.0) for i in range(4)]
-    np.testing.assert_allclose(up, [0.1, 0.2, 0.3, 0.4], atol=HEIGHT_TOL_M)
-    assert terrain.height_m(2.25, 0.0) == pytest.approx(0.4, abs=HEIGHT_TOL_M)  # landing
-    down = [terrain.height_m(2.5 + 0.25 * i + 0.1, 0.0) for i in range(4)]
-    np.testing.assert_allclose(down, [0.4, 0.3, 0.2, 0.1], atol=HEIGHT_TOL_M)
-    assert stairs.end_x_m == pytest.approx(3.5)
-    assert terrain.height_m(3.6, 0.0) == 0.0
+    up = [terrain.height_m(1.0 + 0.25 * i + 0.1, 0.0) for i in range(3)]
+    np.testing.assert_allclose(up, [0.1, 0.2, 0.3], atol=HEIGHT_TOL_M)
+    assert terrain.height_m(1.8, 0.0) == pytest.approx(0.4, abs=HEIGHT_TOL_M)  # landing
+    down = [terrain.height_m(2.25 + 0.25 * i + 0.1, 0.0) for i in range(3)]
+    np.testing.assert_allclose(down, [0.3, 0.2, 0.1], atol=HEIGHT_TOL_M)
+    assert stairs.end_x_m == pytest.approx(3.0)
+    assert terrain.height_m(3.1, 0.0) == 0.0
+    assert Stairs(1.0, 0.1, 0.25, 4, landing_m=0.5, down=False).end_x_m == pytest.approx(2.25)
     np.testing.assert_allclose(terrain.normal(1.6, 0.0), [0.0, 0.0, 1.0], atol=NORMAL_TOL)
 
 

@@ -10,8 +10,9 @@ planner's terrain query (:class:`~walker.terrain.terrain.Terrain`).
 The features (pure numpy; no MuJoCo here):
 
 * :class:`Step`: a platform ``rise_m`` high and ``length_m`` long: up, then down;
-* :class:`Stairs`: ``count`` treads of ``rise_m`` x ``run_m`` up, a landing, and as many
-  down (unless ``down`` is false: the landing then runs on);
+* :class:`Stairs`: ``count`` risers of ``rise_m`` up (treads ``run_m`` deep), a landing
+  on top of the last, and as many risers down (unless ``down`` is false: the feature
+  then ends with the landing);
 * :class:`Slope`: an incline of ``angle_rad`` over ``length_m``, a landing, and the
   same incline down (unless ``down`` is false);
 * :class:`Rough`: a height field of ``length_m`` x ``width_m``, seeded, whose surface
@@ -101,16 +102,17 @@ class Step:
 
 @dataclass(frozen=True)
 class Stairs:
-    """``count`` treads up, a landing, and ``count`` down (``down``).
+    """``count`` risers up, a landing, and ``count`` risers down (``down``).
 
     Attributes:
         start_x_m: Where the first riser stands, m.
         rise_m: Height of each riser, m.
         run_m: Depth of each tread along x, m.
-        count: Risers up (and down).
+        count: Risers up (and down): ``count - 1`` treads between the floor and the
+            landing.
         landing_m: Length of the top landing, m.
-        down: Go down as many after the landing; else the landing runs ``landing_m``
-            and the feature ends there with a drop to the floor.
+        down: Go down as many after the landing; else the feature ends with the
+            landing, a drop to the floor.
         width_m: Width along y, m.
         known: The planner is told of it.
         mu_ground: The treads' friction coefficient; ``None``: the floor's.
@@ -141,21 +143,22 @@ class Stairs:
     @property
     def end_x_m(self) -> float:
         """Where the feature ends along x, m."""
-        n_down = self.count if self.down else 0
-        return self.start_x_m + (self.count + n_down) * self.run_m + self.landing_m
+        n_down = self.count - 1 if self.down else 0
+        return self.start_x_m + (self.count + n_down - 1) * self.run_m + self.landing_m
 
     def boxes(self) -> list[tuple[float, float, float]]:
-        """The solid boxes ``(x_start_m, x_end_m, top_z_m)``: one per tread and the
-        landing, side by side."""
+        """The solid boxes ``(x_start_m, x_end_m, top_z_m)``, side by side: the
+        ``count - 1`` treads up, the landing (the ``count``-th riser's top), and the
+        ``count - 1`` treads down; the last riser down drops to the floor."""
         x, out = self.start_x_m, []
-        for i in range(self.count):
-            out.append((x, x + self.run_m, (i + 1) * self.rise_m))
+        for i in range(1, self.count):
+            out.append((x, x + self.run_m, i * self.rise_m))
             x += self.run_m
         out.append((x, x + self.landing_m, self.count * self.rise_m))
         x += self.landing_m
         if self.down:
-            for i in range(self.count - 1, -1, -1):
-                out.append((x, x + self.run_m, (i + 1) * self.rise_m))
+            for i in range(self.count - 1, 0, -1):
+                out.append((x, x + self.run_m, i * self.rise_m))
                 x += self.run_m
         return out
 

@@ -51,10 +51,10 @@ def test_a_flat_terrain_is_the_robots_own_model(robot: RobotModel) -> None:
 def test_the_model_holds_every_features_geoms(mixed: RobotModel, robot: RobotModel) -> None:
     m = mixed.model
     names = {m.geom(g).name for g in range(m.ngeom)}
-    assert {"terrain/0/0", "terrain/1/0", "terrain/1/2", "terrain/1/4"} <= names
+    assert {"terrain/0/0", "terrain/1/0", "terrain/1/1", "terrain/1/2"} <= names
     assert {"terrain/2/up", "terrain/2/landing", "terrain/2/down", "terrain/3/hfield"} <= names
     assert m.nhfield == 1 and m.hfield("terrain/3").nrow[0] == MIXED.features[3].shape[0]
-    assert m.ngeom == robot.model.ngeom + 10  # 1 + 5 treads and landing + 3 + 1
+    assert m.ngeom == robot.model.ngeom + 8  # 1 + 3 (tread, landing, tread) + 3 + 1
     floor = m.geom("floor")
     assert floor.friction[0] == 0.4 and floor.priority[0] == 2
     slope = m.geom("terrain/2/up")
