@@ -268,6 +268,7 @@ class WalkingSimulation:
             corrector=self.multibody.correct_fast,
         )
         self._com_ref_now: np.ndarray | None = None
+        self._sole_heights: list[list[float]] = []
         self._sensed: _Sensed | None = None
         self._restart_reference = False
         self._qpos_hist: list[np.ndarray] = []
@@ -371,14 +372,26 @@ class WalkingSimulation:
     ) -> Touchdown | None:
         """Stage 1 too: a swing foot that met the ground off its planned time."""
         feet = sensed.measurement.feet
+        # The F/T ground reaction takes the foot as static: a swing foot accelerating
+        # at a reads m a of force in the air (60 N at the start of a descent down a
+        # stair). Its vertical acceleration, differenced from the measured sole
+        # heights, puts that back: f = f_FT + m a_z.
+        heights = self._sole_heights
+        heights.append([float(self.data.site_xpos[self.robot.sole_site[s], 2]) for s in SIDES])
+        if len(heights) > 3:
+            heights.pop(0)
+        force = {}
+        for i, s in enumerate(SIDES):
+            accel = 0.0
+            if len(heights) == 3:
+                accel = (heights[2][i] - 2.0 * heights[1][i] + heights[0][i]) / self.walk.dt_s**2
+            force[s] = feet[s].ft_normal_force_n + self.sensors.foot_mass_kg[s] * accel
         upcoming: dict[Side, float | None] = {"left": None, "right": None}
         for planned in self.planner.pattern.schedule.steps:
             side = planned.step.side
             if upcoming[side] is None and planned.t_touchdown_s >= t - 1e-9:
                 upcoming[side] = planned.t_touchdown_s
-        return self.touchdowns.update(
-            t, support, {s: feet[s].ft_normal_force_n for s in SIDES}, upcoming
-        )
+        return self.touchdowns.update(t, support, force, upcoming)
 
     def _on_ground(self, targets: BodyTargets, k: int) -> BodyTargets:
         """The targets at sample ``k`` lifted onto the ground the feet found
