@@ -52,6 +52,7 @@ from walker.control.targets import (
     support_phase,
     support_weights,
 )
+from walker.control.terrain_targets import KnownTerrainTargets
 from walker.control.touchdown import Touchdown, TouchdownDetector
 from walker.errors import ConfigError
 from walker.model import COM_SENSOR, COM_VEL_SENSOR, FEET_CONTACT_SENSOR, SIDES, RobotModel
@@ -212,6 +213,14 @@ class WalkingSimulation:
             else None
         )
         """Closed loop: the sole and pelvis targets follow the ground the feet find."""
+        known = robot.terrain.known()
+        self.known_terrain: KnownTerrainTargets | None = (
+            None
+            if known.flat
+            else KnownTerrainTargets(known, self.walk.step_height_m, robot.sole_size_m[0])
+        )
+        """The targets lifted onto the terrain the planner is told of."""
+        self._sole_pitch: dict[Side, float] = {"left": 0.0, "right": 0.0}
         self._feet_contact_adr = robot.sensor[FEET_CONTACT_SENSOR][0]
         self.weight_n = robot.total_mass_kg * float(-self.model.opt.gravity[2])
         self.joint_residual = np.zeros(len(robot.joint_names))
@@ -397,6 +406,8 @@ class WalkingSimulation:
         """The targets at sample ``k`` lifted onto the ground the feet found
         (:class:`~walker.control.ground_adaptation.GroundAdaptation`); unchanged, the
         very same arrays, while every touchdown was on time."""
+        if self.known_terrain is not None:
+            targets, self._sole_pitch = self.known_terrain.apply(self.planner.pattern, k, targets)
         ground = self.ground
         if ground is None:
             return targets
@@ -417,6 +428,15 @@ class WalkingSimulation:
         pelvis = targets.p_world_pelvis.copy()
         pelvis[2] += lift
         return replace(targets, p_world_pelvis=pelvis, soles=soles)
+
+    def _tilted(self, side: str, sole: np.ndarray) -> np.ndarray:
+        """A sole target (x, y, z, yaw[, roll, pitch]) laid on the known ground's slope."""
+        pitch = self._sole_pitch["left" if side == "left" else "right"]
+        if len(sole) == 4:
+            return np.array([*sole, 0.0, pitch])
+        out = sole.copy()
+        out[5] += pitch
+        return out
 
     def _height_offset(self, t_s: float) -> float:
         return height_offset_m(t_s, self.height_change_m, self.walk.height_transition_s)
@@ -537,6 +557,8 @@ class WalkingSimulation:
         soles = ahead.soles
         if out is not None:
             soles = self.swing_correction.apply(soles, out.height_offsets)
+        if self.known_terrain is not None:
+            soles = {s: self._tilted(s, sole) for s, sole in soles.items()}
         ik = self.ik.solve(ahead.p_world_pelvis, ahead.pelvis_yaw_rad, soles, self.walk.dt_s)
         self.ik_com = ik.com_world
         q_ref = ik.q_joints + self.joint_residual
