@@ -536,7 +536,12 @@ class WalkingSimulation:
                 desired_force_n=desired,
             )
         )
-        self.swing_correction.update(self.walk.dt_s, support, soles, meas, dcm_error, self.data)
+        pitch: dict[str, float] | None = None
+        if self.known_terrain is not None:
+            pitch = {"left": self._sole_pitch["left"], "right": self._sole_pitch["right"]}
+        self.swing_correction.update(
+            self.walk.dt_s, support, soles, meas, dcm_error, self.data, pitch
+        )
         return out
 
     def _solve_ik(self, k: int, out: StabilizerOutput | None) -> tuple[float, np.ndarray]:

@@ -9,6 +9,7 @@ gets its pelvis the same way, from the CoM and the constant CoM offset in the pe
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import mujoco
@@ -153,6 +154,7 @@ class SwingSoleCorrection:
         meas: ZmpMeasurement,
         dcm_error: np.ndarray,
         data: mujoco.MjData,
+        pitch_rad: Mapping[str, float] | None = None,
     ) -> None:
         """One control period: integrate the airborne sole's error, release the others.
 
@@ -163,6 +165,8 @@ class SwingSoleCorrection:
             meas: This period's measurement (contact flags).
             dcm_error: Measured minus planned DCM, shape (2,), m.
             data: The simulation's data (measured sole poses).
+            pitch_rad: The soles' target pitch (known sloped ground), per side;
+                ``None``: flat soles.
         """
         pushed = norm(dcm_error) > self.ankle_reach_m
         tau = self.time_constant_s
@@ -187,6 +191,8 @@ class SwingSoleCorrection:
                     z_local_y,  # roll error: -(measured roll)
                     -z_local_x,  # pitch error: -(measured pitch)
                 )
+                if pitch_rad is not None:
+                    error = (*error[:4], math.sin(pitch_rad[side]) - z_local_x)
                 values = [v + (e * dt_s) / tau for v, e in zip(values, error, strict=True)]
             else:
                 f = min(1.0, dt_s / SWING_CORRECTION_RELEASE_S)
