@@ -6,6 +6,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from pathlib import Path
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -132,3 +133,66 @@ def test_the_rough_patch_is_crossed(tmp_path: Path) -> None:
     )
     assert result.passed and not result.fell
     assert result.distance_m > 1.8
+
+
+def _walk_known(name: str) -> tuple[Any, list[Any], list[tuple[float, float]]]:
+    """Run a known-terrain scenario closed loop: its end, its records, and (x, pitch)
+    of every sole in planned and measured support (pitch: of the sole's normal, rad)."""
+    from walker.control.episode import run_episode
+    from walker.frontends.run import episode_for, simulation_for
+    from walker.scenario import command_at
+
+    scenario = load_scenario(TERRAIN_DIR / f"{name}.toml")
+    robot = RobotModel().with_terrain(scenario.terrain)
+    sim = simulation_for(scenario, robot)
+    episode = episode_for(scenario, sim)
+    records: list[Any] = []
+    tilts: list[tuple[float, float]] = []
+
+    class _Keep:
+        def command(self, t_s: float, command: object) -> None: ...
+        def push(self, t_s: float, push: object) -> None: ...
+        def end(self, end: object) -> None: ...
+        def period(self, record: Any) -> None:
+            records.append(record)
+            for side in ("left", "right"):
+                if record.in_contact(side) and record.support.supports(side):
+                    site = robot.sole_site[side]
+                    R = sim.data.site_xmat[site].reshape(3, 3)
+                    tilts.append((float(sim.data.site_xpos[site][0]), math.atan2(R[0, 2], R[2, 2])))
+
+    episode.recorders.append(_Keep())
+    end = run_episode(episode, lambda t: command_at(scenario, t), scenario.duration_s)
+    return end, records, tilts
+
+
+def test_known_stairs_are_climbed_and_descended_tread_by_tread() -> None:
+    end, records, _ = _walk_known("stairs_known")
+    assert end.reason.value == "completed"
+    # Every sole that stands still stands on the ground under it (within the
+    # compliant contact's sinking), and the top landing was reached.
+    terrain = load_scenario(TERRAIN_DIR / "stairs_known.toml").terrain
+    heights = []
+    for r in records:
+        for side, sole in r.soles.items():
+            if r.in_contact(side) and r.support.supports(side):
+                x, y, z = sole.p_world_sole
+                heights.append(z - float(terrain.height_m(x, y)))
+    assert max(abs(h) for h in heights) < 0.012
+    assert max(r.p_world_pelvis[2] for r in records) > records[0].p_world_pelvis[2] + 0.35
+    metrics = compute_metrics(StateSeries.from_records(records), (0.24, 0.14))
+    assert metrics.zmp_error_rms_mm < 30.0
+
+
+def test_on_the_known_slope_the_soles_land_tilted_with_it() -> None:
+    end, records, tilts = _walk_known("slope_known")
+    assert end.reason.value == "completed"
+    theta = math.radians(10.0)
+    up = [pitch for x, pitch in tilts if 0.7 < x < 1.45]  # soles on the incline up
+    down = [pitch for x, pitch in tilts if 2.2 < x < 2.95]
+    assert up and down
+    assert np.median(up) == pytest.approx(-theta, abs=math.radians(1.5))
+    assert np.median(down) == pytest.approx(theta, abs=math.radians(1.5))
+    metrics = compute_metrics(StateSeries.from_records(records), (0.24, 0.14))
+    assert metrics.zmp_error_rms_mm < 30.0
+    assert metrics.touchdowns_early == 0
