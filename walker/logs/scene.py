@@ -319,6 +319,7 @@ LOG_LEVEL_BY_KIND = {
     "divergence": Log.Level.ERROR,
     "push": Log.Level.WARNING,
     "clip": Log.Level.WARNING,
+    "touchdown": Log.Level.WARNING,
 }
 """The ``foxglove.Log`` level of an event kind; INFO for the others (an ``end`` whose
 detail starts with ``error`` is ERROR)."""
