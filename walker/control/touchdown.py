@@ -31,7 +31,7 @@ from dataclasses import dataclass
 from walker.control.records import SupportPhase
 from walker.planning.footsteps import Side
 
-TOUCHDOWN_TOLERANCE_S = 0.02
+TOUCHDOWN_TOLERANCE_S = 0.03
 """A touchdown this close to the plan is on time (no event), s."""
 TOUCHDOWN_FORCE_N = 50.0
 """F/T normal force that counts as touchdown (and below which a swing foot is off), N."""
