@@ -80,13 +80,13 @@ class RunResult:
         ik_extra_iterations: IK iterations beyond the loop's one a period, taken where
             the error after it exceeded 5 mm (near a stretched leg), over the run.
         foot_contacts: Times the soles touched each other (a ``foot_contact`` event).
-        touchdowns_early: Touchdowns before the plan (a ``touchdown`` event each).
-        touchdowns_late: Touchdowns after the plan (a ``touchdown`` event each).
         regeneration_ms_median: Median wall time of a pattern regeneration, ms.
         log: The MCAP log written.
         expectations: The checked ``[expect]`` entries.
         stabilizer: Whether the stabilizer ran.
         warnings: MuJoCo warnings raised, by name.
+        touchdowns_early: Touchdowns before the plan (a ``touchdown`` event each).
+        touchdowns_late: Touchdowns after the plan (a ``touchdown`` event each).
     """
 
     scenario: str
@@ -110,10 +110,10 @@ class RunResult:
     expectations: tuple[ExpectationResult, ...] = ()
     stabilizer: bool = True
     warnings: dict[str, int] = field(default_factory=dict)
-    ik_extra_iterations: int = 0
-    foot_contacts: int = 0
     touchdowns_early: int = 0
     touchdowns_late: int = 0
+    ik_extra_iterations: int = 0
+    foot_contacts: int = 0
 
     def as_dict(self) -> dict[str, Any]:
         """Plain JSON-ready values; NaN becomes ``None``."""
@@ -347,8 +347,8 @@ def _result(
         expectations=tuple(checked),
         stabilizer=sim.closed_loop,
         warnings=sim.warnings(),
-        ik_extra_iterations=sim.ik.extra_iterations,
-        foot_contacts=measured.foot_contacts,
         touchdowns_early=measured.touchdowns_early,
         touchdowns_late=measured.touchdowns_late,
+        ik_extra_iterations=sim.ik.extra_iterations,
+        foot_contacts=measured.foot_contacts,
     )

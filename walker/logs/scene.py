@@ -315,11 +315,11 @@ def _on_ground(xy: Vector | None) -> tuple[float, float, float] | None:
 
 
 LOG_LEVEL_BY_KIND = {
+    "touchdown": Log.Level.WARNING,
     "fall": Log.Level.ERROR,
     "divergence": Log.Level.ERROR,
     "push": Log.Level.WARNING,
     "clip": Log.Level.WARNING,
-    "touchdown": Log.Level.WARNING,
 }
 """The ``foxglove.Log`` level of an event kind; INFO for the others (an ``end`` whose
 detail starts with ``error`` is ERROR)."""
