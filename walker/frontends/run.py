@@ -87,6 +87,8 @@ class RunResult:
         expectations: The checked ``[expect]`` entries.
         stabilizer: Whether the stabilizer ran.
         warnings: MuJoCo warnings raised, by name.
+        touchdowns_early: Touchdowns before the plan (a ``touchdown`` event each).
+        touchdowns_late: Touchdowns after the plan (a ``touchdown`` event each).
     """
 
     scenario: str
@@ -110,6 +112,8 @@ class RunResult:
     expectations: tuple[ExpectationResult, ...] = ()
     stabilizer: bool = True
     warnings: dict[str, int] = field(default_factory=dict)
+    touchdowns_early: int = 0
+    touchdowns_late: int = 0
     ik_extra_iterations: int = 0
     foot_contacts: int = 0
     retimed_steps: int = 0
@@ -263,6 +267,7 @@ def run_scenario(
             exception names the log.
     """
     robot = robot if robot is not None else RobotModel()
+    robot = robot.with_terrain(scenario.terrain)
     path = Path(log_path) if log_path is not None else default_log_path(scenario.name)
     check_output_path(path, "log")
     video = Path(video_path) if video_path is not None else None
@@ -348,6 +353,8 @@ def _result(
         expectations=tuple(checked),
         stabilizer=sim.closed_loop,
         warnings=sim.warnings(),
+        touchdowns_early=measured.touchdowns_early,
+        touchdowns_late=measured.touchdowns_late,
         ik_extra_iterations=sim.ik.extra_iterations,
         foot_contacts=measured.foot_contacts,
         retimed_steps=tally.retimed_steps,

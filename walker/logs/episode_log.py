@@ -32,6 +32,8 @@ from walker.logs.scene import (
     robot_bodies,
     robot_entities,
     robot_geoms,
+    stamp,
+    terrain_entity,
 )
 from walker.logs.writer import McapLogWriter
 from walker.model import SIDES, RobotModel
@@ -109,8 +111,9 @@ def measured_support_polygon(record: ControlPeriod, sole_size_m: Sequence[float]
 
 
 def state_message(record: ControlPeriod) -> dict[str, Any]:
-    """The ``/walker/state`` message of one control period."""
-    return {
+    """The ``/walker/state`` message of one control period (with ``touchdown``, side,
+    ``early``/``late`` and Δt, in a period where a foot touched down off the plan)."""
+    out: dict[str, Any] = {
         "t": record.t_s,
         "com": record.p_world_com.tolist(),
         "com_planned": record.p_world_com_planned.tolist(),
@@ -133,6 +136,10 @@ def state_message(record: ControlPeriod) -> dict[str, Any]:
         "ik_error_m": record.ik_error_m,
         "feet_touching": record.feet_touching,
     }
+    if record.touchdown is not None:  # only then: a flat walk's states stay as they were
+        td = record.touchdown
+        out["touchdown"] = {"side": td.side, "timing": td.timing.value, "dt_s": td.dt_s}
+    return out
 
 
 class EpisodeLog:
@@ -178,6 +185,7 @@ class EpisodeLog:
         self.body_names = [robot.model.body(b).name for b in self.bodies]
         self._tf = FrameTransformsBuffer("world", self.body_names)
         self.geoms = robot_geoms(robot)
+        self._terrain = terrain_entity(robot)
         self._periods = 0
         self._pending: list[tuple[ControlPeriod, tuple[np.ndarray, np.ndarray] | None]] = []
         self._pattern: Pattern | None = None
@@ -188,7 +196,7 @@ class EpisodeLog:
         self._write_pending()
         self._pattern = pattern
         self._t_latest_s = float(t_s)
-        self.writer.robot(t_s, robot_entities(self.geoms, t_s))
+        self.writer.robot(t_s, self._robot_entities(t_s))
         self.writer.event(t_s, "start", name)
         self.writer.footsteps(t_s, footstep_records(pattern.schedule.steps), pattern.solve_ms)
 
@@ -236,6 +244,8 @@ class EpisodeLog:
         if record.feet_touching and not self._feet_touching:
             w.event(t, "foot_contact", "the soles touch each other")
         self._feet_touching = record.feet_touching
+        if record.touchdown is not None:
+            w.event(t, "touchdown", record.touchdown.describe())
         w.joints(t, self.joint_names, record.q_rad, record.q_ref_rad, record.tau_nm)
         regeneration = record.regeneration
         if regeneration is not None:
@@ -262,7 +272,7 @@ class EpisodeLog:
         if self._periods % MARKERS_EVERY == 0:
             self._markers(record)
         if self._periods % ROBOT_EVERY == 0 and self._periods > 0:
-            w.robot(t, robot_entities(self.geoms, t))
+            w.robot(t, self._robot_entities(t))
         self._periods += 1
 
     def end(self, end: EpisodeEnd) -> None:
@@ -281,6 +291,15 @@ class EpisodeLog:
         self.writer.event(t_s, "end", detail)
 
     # ------------------------------------------------------------------ helpers
+    def _robot_entities(self, t: float) -> list[Any]:
+        """The robot's entities, and the terrain's where it is not flat (on the same
+        topic, re-sent with them so that a viewer that seeks finds it)."""
+        entities = robot_entities(self.geoms, t)
+        if self._terrain is not None:
+            self._terrain.timestamp.CopyFrom(stamp(t))
+            entities.append(self._terrain)
+        return entities
+
     def _markers(self, record: ControlPeriod) -> None:
         assert self._pattern is not None
         upcoming = [
