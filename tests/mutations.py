@@ -208,7 +208,7 @@ MUTATIONS = (
     ),
     Mutation(
         "stretch_ratio_of_the_straight_leg", "walker/control/leg_stretch.py",
-        "    stretch_ratio: float = 0.97",
+        "    stretch_ratio: float = 0.98",
         "    stretch_ratio: float = 1.0",
         "the pelvis comes down only once the leg is already straight",
     ),

@@ -14,6 +14,8 @@ from hypothesis import strategies as st
 
 from walker.control.leg_stretch import StretchLimits, needed_drop_m, smoothed_drop_m
 from walker.control.multibody import MultibodyZmp
+from walker.control.simulation import WalkingSimulation
+from walker.control.stabilizer import StabilizerGains
 from walker.model import SIDES, LegSpan, RobotModel
 from walker.planning.config import WalkConfig
 from walker.planning.footsteps import StepLimits, WalkParameters, stance_footsteps
@@ -125,3 +127,23 @@ def test_over_random_commands_every_executed_sample_keeps_the_knee_bent(
 ) -> None:
     for multibody, pattern in _walk(robot, commands):
         assert _executed_knees(multibody, pattern).min() >= LEAST_KNEE_DEG
+
+
+def test_the_loop_lowers_the_pelvis_where_the_pattern_does(robot: RobotModel) -> None:
+    """Setting off at full reach (0.3 m long, 0.3 m wide) in closed loop: the measured
+    pelvis comes down by most of the planned drop (the IK follows the pattern's pelvis,
+    not the flat height)."""
+    sim = WalkingSimulation(robot, WalkConfig(), StabilizerGains())
+    slow, fast = WalkParameters(0.0, 0.16, 0.0), WalkParameters(0.3, 0.3, 0.0)
+    walking_z = sim.multibody.pelvis_height_m
+    planned, lowest = 0.0, 0.0
+    while sim.time_s < 7.0:
+        command = slow if sim.time_s < 1.5 else fast
+        record = sim.step(command)
+        pattern = sim.planner.pattern
+        if pattern.pelvis_drop_m is not None:
+            planned = max(planned, float(pattern.pelvis_drop_m[pattern.index(record.t_s)]))
+        lowest = max(lowest, walking_z - float(record.p_world_pelvis[2]))
+        assert sim.check_end() is None
+    assert planned > 0.01
+    assert lowest > 0.7 * planned
