@@ -351,7 +351,7 @@ class WalkingSimulation:
         support = support_phase(pattern, k)
         touchdown = self._detect_touchdown(t, support, sensed)
         if self.ground is not None:
-            z_soles = {s: float(self.data.site_xpos[self.robot.sole_site[s], 2]) for s in SIDES}
+            z_soles = dict(zip(SIDES, self._sole_heights[-1], strict=True))  # read just now
             self.ground.update(t, self.walk.dt_s, support, touchdown, z_soles)
         com_ref = self._com_ref_now if self._com_ref_now is not None else sensed.p_world_com
         dcm_error = dcm_error_xy(

@@ -216,6 +216,8 @@ class InStepAdjustment:
         """The feasible landing for a touchdown ``remaining_s`` from now, how far (m) it
         falls short of the capture landing, and whether the sole clearance clipped it."""
         step = inputs.pattern.schedule.steps[0]
+        # The capture offset (capped: step_offset_xy) and the whole of it, uncapped.
+        capture = step_offset_xy(self.gains, self.omega, self._error, remaining_s)
         desired = (norm(self._error) - self.gains.ankle_reach_m) * math.exp(
             self.omega * remaining_s
         )
@@ -228,7 +230,7 @@ class InStepAdjustment:
                 inputs.pattern, step.t_touchdown_s, self.omega
             )
         wanted = direction * max(desired, 0.0) + shift
-        offset = direction * min(max(desired, 0.0), self.gains.max_step_offset_m) + shift
+        offset = capture + shift
         clipped = offset_footstep(inputs.support_foot, step.step, offset, inputs.limits)
         target = clipped.step
         short_m = math.hypot(*(step.step.xy + wanted - target.xy))
