@@ -44,6 +44,7 @@ SELECTION = (
     "tests/sim/test_step_timing.py",
     "tests/sim/test_leg_stretch.py",
     "tests/sim/test_campaign.py::test_the_worst_seeds_found_walk_their_whole_run[72]",
+    "tests/sim/test_baselines.py::test_run_stays_within_its_baseline[push_swing_side-on]",
 )
 
 
@@ -199,6 +200,13 @@ MUTATIONS = (
         "landing_early = early is not None and t >= early[0] - 0.25 * self.walk.dt_s",
         "landing_early = False",
         "a retimed step is never landed early: the plan waits for the old touchdown",
+    ),
+    Mutation(
+        "swing_arrives_at_touchdown", "walker/control/step_adjustment.py",
+        "ARRIVAL_FRACTION = 0.7",
+        "ARRIVAL_FRACTION = 1.0",
+        "the moved swing reaches its landing only at touchdown, so a foot the tilt lowers "
+        "early lands short",
     ),
     Mutation(
         "stretch_drop_ignored_by_the_loop", "walker/control/targets.py",

@@ -313,7 +313,7 @@ _DEGREE_KEYS = {"angle_rad": "angle_deg"}
 """Feature fields in radians, given in degrees in the file."""
 
 
-def _feature_keys(cls: type) -> dict[str, str]:
+def feature_keys(cls: type) -> dict[str, str]:
     """A feature's file keys, each to its field (``kind`` is read first)."""
     names = [f.name for f in dataclasses.fields(cls) if f.init]
     return {_DEGREE_KEYS.get(n, n): n for n in names}
@@ -611,7 +611,7 @@ def _parse_feature(path: str, index: int, data: object) -> Feature:
     if name not in FEATURES:
         raise kind.error("kind", f"got {name!r}; allowed: {', '.join(map(repr, FEATURES))}")
     cls = FEATURES[name]
-    keys = _feature_keys(cls)
+    keys = feature_keys(cls)
     table = _Table(path, prefix, data, ("kind", *keys))
     types = {f.name: f.type for f in dataclasses.fields(cls)}
     kwargs: dict[str, Any] = {}

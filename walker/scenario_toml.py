@@ -2,7 +2,8 @@
 drive --record`` write, and :func:`walker.scenario.parse_scenario` reads.
 
 Python's ``tomllib`` only reads TOML; scenarios need only scalars, tables (a component's
-own table nested in one: ``[stabilizer.ankle_zmp]``) and arrays of flat tables, which
+own table nested in one: ``[stabilizer.ankle_zmp]``) and arrays of tables, at the top
+(``[[command]]``) or in a table (``[[terrain.feature]]``), which
 :func:`dump_scenario` writes. Floats are written with
 ``repr``, the shortest text that reads back as the same double, so a scenario written
 here parses to exactly the values it was written from.
@@ -35,13 +36,26 @@ def toml_value(value: Any) -> str:
     raise TypeError(f"cannot write {value!r} to TOML")
 
 
-def table_lines(name: str, table: dict[str, Any]) -> list[str]:
-    """``[name]`` with its values, then its sub-tables as ``[name.sub]``."""
-    lines = ["", f"[{name}]"]
-    lines += [f"{k} = {toml_value(v)}" for k, v in table.items() if not isinstance(v, dict)]
+def _is_table_array(value: Any) -> bool:
+    return isinstance(value, list) and any(isinstance(v, dict) for v in value)
+
+
+def table_lines(name: str, table: dict[str, Any], header: str | None = None) -> list[str]:
+    """``[name]`` (or ``header``) with its values, then its sub-tables as
+    ``[name.sub]`` and its arrays of tables as ``[[name.sub]]`` (``[[terrain.feature]]``)."""
+    lines = ["", header or f"[{name}]"]
+    lines += [
+        f"{k} = {toml_value(v)}"
+        for k, v in table.items()
+        if not isinstance(v, dict) and not _is_table_array(v)
+    ]
     for k, v in table.items():
         if isinstance(v, dict):
             lines += table_lines(f"{name}.{k}", v)
+    for k, v in table.items():
+        if _is_table_array(v):
+            for entry in v:
+                lines += table_lines(f"{name}.{k}", entry, header=f"[[{name}.{k}]]")
     return lines
 
 
@@ -54,15 +68,13 @@ def dump_scenario(data: dict[str, Any], header: Sequence[str] = ()) -> str:
     """
     lines = [f"# {h}" for h in header]
     for key, value in data.items():
-        if not isinstance(value, (dict, list)) or (
-            isinstance(value, list) and not any(isinstance(v, dict) for v in value)
-        ):
+        if not isinstance(value, dict) and not _is_table_array(value):
             lines.append(f"{key} = {toml_value(value)}")
     for key, value in data.items():
         if isinstance(value, dict):
             lines += table_lines(key, value)
     for key, value in data.items():
-        if isinstance(value, list) and any(isinstance(v, dict) for v in value):
+        if _is_table_array(value):
             for entry in value:
-                lines += ["", f"[[{key}]]", *(f"{k} = {toml_value(v)}" for k, v in entry.items())]
+                lines += table_lines(key, entry, header=f"[[{key}]]")
     return "\n".join(lines) + "\n"

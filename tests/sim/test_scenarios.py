@@ -111,11 +111,11 @@ def test_the_stabilizer_survives_a_push_the_open_loop_does_not(robot) -> None:
 
 class _Landings:
     """Episode recorder: where each step was planned just before it landed, and where it
-    landed (the regeneration at its touchdown)."""
+    landed (the regeneration at its touchdown, on time or, retimed, earlier)."""
 
     def __init__(self) -> None:
-        self.planned: dict[float, tuple[float, float]] = {}
-        self.moves: list[tuple[float, float, float]] = []
+        self.next: tuple[float, float, float] | None = None  # (touchdown, x, y) planned
+        self.moves: list[tuple[float, float, float, float]] = []  # (t, planned td, dx, dy)
 
     def command(self, t_s: float, command: object) -> None: ...
 
@@ -127,13 +127,12 @@ class _Landings:
         regeneration = record.regeneration
         if regeneration is None:
             return
-        landed = regeneration.landed
-        t = round(regeneration.t_s, 6)
-        if landed is not None and t in self.planned:
-            x, y = self.planned[t]
-            self.moves.append((regeneration.t_s, landed.x_m - x, landed.y_m - y))
+        landed, t = regeneration.landed, regeneration.t_s
+        if landed is not None and self.next is not None and t <= self.next[0] + 1e-6:
+            t_td, x, y = self.next
+            self.moves.append((t, t_td, landed.x_m - x, landed.y_m - y))
         for step in regeneration.pattern.schedule.steps[:1]:
-            self.planned[round(step.t_touchdown_s, 6)] = (step.step.x_m, step.step.y_m)
+            self.next = (step.t_touchdown_s, step.step.x_m, step.step.y_m)
 
 
 def test_push_recovery_moves_the_landing_towards_the_push(robot) -> None:
@@ -149,8 +148,9 @@ def test_push_recovery_moves_the_landing_towards_the_push(robot) -> None:
     episode.recorders.append(landings)
     end = run_episode(episode, lambda t: command_at(scenario, t), 5.0)
     assert not end.fell
-    # The step in the air at 3.75 s lands at 4.1 s (the regeneration at its touchdown).
-    moved = [(t, dx, dy) for t, dx, dy in landings.moves if abs(t - 4.1) < 1e-6]
+    # The step in the air at 3.75 s was to land at 4.1 s; step timing may land it sooner.
+    moved = [(t, dx, dy) for t, t_td, dx, dy in landings.moves if abs(t_td - 4.1) < 1e-6]
     assert moved, landings.moves
-    _, dx, dy = moved[0]
+    t, dx, dy = moved[0]
+    assert 3.75 < t <= 4.1 + 1e-6
     assert dy < -0.03, f"landing moved by ({dx:.3f}, {dy:.3f}) m; expected well towards -y"

@@ -12,11 +12,11 @@ from walker.logs.reader import read_log
 from walker.scenario import parse_scenario
 
 # The push table's setting (scenarios/sweeps/push_table.toml): a 0.1 s backward push
-# at mid single support of the fourth step of a 0.15 m walk. 46 N s is beyond what the
-# in-step landing alone captures (the table's 42 N s) but within step timing's.
+# at mid single support of the fourth step of a 0.15 m walk. 56 N s is beyond what the
+# in-step landing alone captures (the table's 52 N s) but within step timing's (56 N s).
 _PUSH = """
 name = "push_backward_timed"
-description = "A 46 N s backward push beyond the in-step reach."
+description = "A 56 N s backward push beyond the in-step reach."
 duration_s = 6.75
 
 [walk]
@@ -29,7 +29,7 @@ sy_m = 0.16
 
 [[push]]
 body = "pelvis"
-force_n = [-460.0, 0.0, 0.0]
+force_n = [-560.0, 0.0, 0.0]
 t_s = 3.75
 duration_s = 0.1
 

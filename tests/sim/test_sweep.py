@@ -128,6 +128,8 @@ def test_a_raising_case_is_an_error_row(tmp_path: Path, capsys: pytest.CaptureFi
          "unknown key"),
         ('base = "../forward.toml"\n[[axis]]\nkey = "push[0].t_s"\nvalues = [1.0]\n',
          "push[0].t_s: the base has 0"),
+        ('base = "../forward.toml"\n[[axis]]\nkey = "terrain.feature[0].rise_m"\n'
+         'values = [0.1]\n', "the base has 0 [[terrain.feature]]"),
         ('base = "../missing.toml"\n', "no scenario file"),
         ("base = [\n", "invalid TOML"),
     ],
@@ -188,6 +190,37 @@ def test_shipped_sweeps_load() -> None:
     assert len(campaign.cases) == 100
     scenario = parse_scenario(campaign.cases[99].text)
     assert scenario.duration_s == 30.0 and len(scenario.commands) > 10
+
+
+@pytest.mark.parametrize(
+    ("name", "key", "field", "scale"),
+    [
+        ("terrain_slope", "angle_deg", "angle_rad", math.pi / 180.0),
+        ("terrain_stairs", "rise_m", "rise_m", 1.0),
+        ("terrain_step", "rise_m", "rise_m", 1.0),
+        ("terrain_friction", "mu", "mu", 1.0),
+    ],
+)  # fmt: skip
+def test_terrain_sweeps_vary_their_feature(name: str, key: str, field: str, scale: float) -> None:
+    sweep = load_sweep(SWEEPS / f"{name}.toml")
+    _, values = sweep.axes[0]
+    assert len(sweep.cases) == 2 * len(values)
+    seen = []
+    for case in sweep.cases:
+        scenario = parse_scenario(case.text)
+        (feature,) = scenario.terrain.features
+        seen.append((round(getattr(feature, field) / scale, 9), scenario.stabilizer.enabled))
+    assert sorted(seen) == sorted((v, on) for v in values for on in (True, False))
+
+
+def test_a_terrain_key_the_feature_lacks_is_refused(tmp_path: Path) -> None:
+    from walker.errors import ScenarioError
+
+    text = (SWEEPS / "terrain_slope.toml").read_text()
+    bad = tmp_path / "bad.toml"
+    bad.write_text(text.replace("feature[0].angle_deg", "feature[0].rise_m"))
+    with pytest.raises(ScenarioError, match="a 'slope' feature has: kind, start_x_m"):
+        load_sweep(bad)
 
 
 def test_push_tolerance_is_the_first_failure_minus_one_step(smoke: Sweep) -> None:

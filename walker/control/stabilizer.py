@@ -88,8 +88,8 @@ class StabilizerGains:
         ankle_reach_m: DCM error the ankles absorb before steps are adjusted.
         max_step_offset_m: Largest step adjustment.
         step_timing: Let the push recovery land a step earlier when its landing cannot
-            reach the capture point in the planned time (off by default: on the push
-            table it helps backward pushes and costs the others, see the README).
+            reach the capture point in the planned time (on the push table it raises
+            the backward and swing-side tolerances most, see the README).
         min_time_to_touchdown_s: The earliest such touchdown, this long after now, s.
         retime_horizon_s: Retime only within this long of the planned touchdown, s:
             further out, the DCM error's :math:`e^{\\omega T}` prediction is too uncertain.
@@ -116,8 +116,8 @@ class StabilizerGains:
     max_ankle_offset_rad: float = math.radians(6.0)
     polygon_margin_m: float = 0.02
     ankle_reach_m: float = 0.025
-    max_step_offset_m: float = 0.15
-    step_timing: bool = False
+    max_step_offset_m: float = 0.25
+    step_timing: bool = True
     min_time_to_touchdown_s: float = 0.15
     retime_horizon_s: float = 0.4
     force_difference: bool = True

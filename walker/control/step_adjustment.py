@@ -24,7 +24,11 @@ step"). In single support :class:`InStepAdjustment` therefore, every control per
    re-plans from the measured state at that touchdown (:meth:`touchdown_s`);
 5. re-plans the swing foot's ground-plane path from its current position, velocity and
    acceleration to the new landing with a quintic that ends at rest, so the foot never
-   jumps; in the last ``freeze_s`` before touchdown the target is frozen.
+   jumps. The quintic arrives after ``ARRIVAL_FRACTION`` of the time left, and the foot
+   comes down on the landing from there: a push tilts the body over the support foot's
+   edge, which lowers the swing foot, and it often meets the floor before its time
+   (on the HRP-2L, 160 ms early after a 36 N s push towards the swing side). In the last
+   ``FREEZE_S`` before touchdown the target is frozen.
 
 At touchdown the planner lands the foot where it was actually sent
 (:meth:`landed_step`), and plans the next steps from there; at that regeneration the
@@ -53,6 +57,10 @@ FILTER_S = 0.01
 """Time constant of the DCM error filter, s."""
 TIMING_TOLERANCE_M = 0.01
 """A feasible landing this close to the capture landing needs no earlier touchdown, m."""
+ARRIVAL_FRACTION = 0.7
+"""The moved swing reaches its landing in the ground plane after this fraction of the
+time left to touchdown (at least ``FREEZE_S``), then comes down on it: a foot that the
+pushed body's tilt lowers onto the floor early lands nearly where it was sent."""
 _TIMING_BISECTIONS = 12
 """Bisection steps on the remaining time (a 0.35 s interval to under 0.1 ms)."""
 
@@ -111,6 +119,11 @@ class _Override:
     t_planned_s: float
     t_warp_s: float
     tau_warp_s: float
+    arrive_s: float
+
+    def evaluate(self, t_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The ground-plane path at ``t_s``: the quintic, then at rest on the target."""
+        return evaluate_quintic(self.coefficients, min(t_s - self.t_start_s, self.arrive_s))
 
     def clock_s(self, t_s: float) -> float:
         """The pattern time whose swing height and yaw apply at ``t_s``."""
@@ -201,11 +214,12 @@ class InStepAdjustment:
                 remaining_s = periods * self.dt_s
                 target, _, _ = self._landing(inputs, remaining_s)
         p0, v0, a0 = self._swing_state(t_s, pattern, k, step.step.side)
-        coefficients = quintic_to_rest(p0, v0, a0, target.xy, remaining_s)
+        arrive_s = min(remaining_s, max(ARRIVAL_FRACTION * remaining_s, FREEZE_S))
+        coefficients = quintic_to_rest(p0, v0, a0, target.xy, arrive_s)
         tau_s = t_s if o is None else o.clock_s(t_s)
         self._override = _Override(
             step.step.side, t_s + remaining_s, t_s, coefficients, target,
-            step.t_touchdown_s, t_s, tau_s,
+            step.t_touchdown_s, t_s, tau_s, arrive_s,
         )  # fmt: skip
         moved = math.hypot(target.x_m - step.step.x_m, target.y_m - step.step.y_m)
         self.max_offset_m = max(self.max_offset_m, moved)
@@ -259,7 +273,7 @@ class InStepAdjustment:
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The swing foot's commanded ground-plane position, velocity and acceleration."""
         if self._override is not None:
-            return evaluate_quintic(self._override.coefficients, t_s - self._override.t_start_s)
+            return self._override.evaluate(t_s)
         foot = pattern.sampled.left_foot if side == "left" else pattern.sampled.right_foot
         n, dt = len(foot), self.dt_s
         prev, here, after = foot[max(k - 1, 0), :2], foot[k, :2], foot[min(k + 1, n - 1), :2]
@@ -272,7 +286,7 @@ class InStepAdjustment:
             return None
         if t_s >= o.t_touchdown_s:
             return o.target.xy
-        return evaluate_quintic(o.coefficients, t_s - o.t_start_s)[0]
+        return o.evaluate(t_s)[0]
 
     def swing_clock_s(self, side: str, t_s: float) -> float | None:
         """The pattern time of the swing's height and yaw at ``t_s`` on a retimed step,

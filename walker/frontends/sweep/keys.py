@@ -15,6 +15,8 @@ from walker.errors import FieldError, ScenarioError
 IMPULSE = "impulse_ns"
 DIRECTION = "direction_deg"
 DOTTED_KEY = re.compile(r"^(?P<top>[a-z_]+)(?:\[(?P<index>\d+)\])?(?:\.(?P<leaf>[a-z_]+))?$")
+FEATURE_KEY = re.compile(r"^terrain\.feature\[(?P<index>\d+)\]\.(?P<leaf>[a-z_]+)$")
+"""A terrain feature's key, ``terrain.feature[0].angle_deg``: a sweep over the ground."""
 _TABLES = ("walk", "stabilizer", "expect")
 _ARRAYS = ("command", "push")
 _SCALARS = ("name", "description", "duration_s", "seed")
@@ -28,6 +30,8 @@ def check_key(path: str, where: str, key: object, base: dict[str, Any]) -> str:
     """Raise unless ``key`` is a dotted key that a scenario (or a push) has."""
     from walker import scenario as sc
 
+    if isinstance(key, str) and (f := FEATURE_KEY.match(key)) is not None:
+        return _check_feature_key(path, where, key, int(f["index"]), f["leaf"], base)
     if not isinstance(key, str) or (m := DOTTED_KEY.match(key)) is None:
         raise sweep_error(
             path, where, f"bad key {key!r}; expected e.g. walk.single_support_s or push[0].t_s"
@@ -55,6 +59,28 @@ def check_key(path: str, where: str, key: object, base: dict[str, Any]) -> str:
     raise sweep_error(path, where, f"unknown key {key!r}; allowed: {keys}")
 
 
+def _check_feature_key(
+    path: str, where: str, key: str, index: int, leaf: str, base: dict[str, Any]
+) -> str:
+    """Raise unless the base has ``[[terrain.feature]]`` ``index`` and its kind ``leaf``."""
+    from walker import scenario as sc
+    from walker.terrain import FEATURES
+
+    features = base.get("terrain", {}).get("feature", [])
+    if not isinstance(features, list) or index >= len(features):
+        count = len(features) if isinstance(features, list) else 0
+        raise sweep_error(path, where, f"{key}: the base has {count} [[terrain.feature]] entries")
+    kind = features[index].get("kind") if isinstance(features[index], dict) else None
+    if kind not in FEATURES:
+        raise sweep_error(path, where, f"{key}: the base's feature has no valid kind")
+    allowed = ("kind", *sc.feature_keys(FEATURES[kind]))
+    if leaf not in allowed:
+        raise sweep_error(
+            path, where, f"unknown key {key!r}; a {kind!r} feature has: {', '.join(allowed)}"
+        )
+    return key
+
+
 def apply_overrides(base: dict[str, Any], overrides: dict[str, Any]) -> dict[str, Any]:
     """A copy of a scenario's TOML data with dotted-key overrides applied.
 
@@ -66,6 +92,9 @@ def apply_overrides(base: dict[str, Any], overrides: dict[str, Any]) -> dict[str
     data = json.loads(json.dumps(base))  # a deep copy of plain TOML values
     derived: dict[int, dict[str, float]] = {}
     for key, value in overrides.items():
+        if (f := FEATURE_KEY.match(key)) is not None:
+            data["terrain"]["feature"][int(f["index"])][f["leaf"]] = value
+            continue
         m = DOTTED_KEY.match(key)
         assert m is not None
         top, index, leaf = m["top"], m["index"], m["leaf"]
