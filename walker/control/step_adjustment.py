@@ -48,7 +48,7 @@ from walker.components.push_recovery import PushRecoveryContext, PushRecoveryInp
 from walker.control.records import SupportPhase
 from walker.control.stabilizer import step_offset_xy
 from walker.control.vec import norm
-from walker.planning.footsteps import ClipReason, Footstep, offset_footstep
+from walker.planning.footsteps import ClipReason, Footstep, StepLimits, offset_footstep
 from walker.planning.pattern import Pattern
 
 FREEZE_S = 0.1
@@ -120,10 +120,14 @@ class _Override:
     t_warp_s: float
     tau_warp_s: float
     arrive_s: float
+    support: Footstep
+    limits: StepLimits
 
     def evaluate(self, t_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The ground-plane path at ``t_s``: the quintic, then at rest on the target."""
-        return evaluate_quintic(self.coefficients, min(t_s - self.t_start_s, self.arrive_s))
+        """The ground-plane path at ``t_s``: the quintic, then at rest on the target,
+        held clear of the support sole (:func:`clear_of_support`)."""
+        p, v, a = evaluate_quintic(self.coefficients, min(t_s - self.t_start_s, self.arrive_s))
+        return clear_of_support(p, self.target.yaw_rad, self.support, self.limits), v, a
 
     def clock_s(self, t_s: float) -> float:
         """The pattern time whose swing height and yaw apply at ``t_s``."""
@@ -133,6 +137,35 @@ class _Override:
             return self.t_planned_s
         rate = (self.t_planned_s - self.tau_warp_s) / (self.t_touchdown_s - self.t_warp_s)
         return self.tau_warp_s + (t_s - self.t_warp_s) * rate
+
+
+def clear_of_support(
+    xy: np.ndarray, yaw_rad: float, support: Footstep, limits: StepLimits
+) -> np.ndarray:
+    """``xy`` moved out sideways, in the support sole's frame, until a sole there (at
+    ``yaw_rad``) is ``sole_clearance_m`` clear of the support sole; unmoved when it is.
+
+    A moved landing is clear of the support sole (the clipper's sole clearance), but the
+    quintic to it is a straight cut: aimed inward (the reference DCM's shift at an
+    earlier touchdown) while the foot passes the support sole, it brushed it. The bound
+    is the plan-view one of :mod:`walker.planning.swing` (each sole's half-extents along
+    the support sole's axes), so it errs on the side of clearance.
+    """
+    c, s = math.cos(support.yaw_rad), math.sin(support.yaw_rad)
+    dx, dy = float(xy[0]) - support.x_m, float(xy[1]) - support.y_m
+    x_local, y_local = c * dx + s * dy, -s * dx + c * dy
+    psi = yaw_rad - support.yaw_rad
+    half_l, half_w = 0.5 * limits.sole_length_m, 0.5 * limits.sole_width_m
+    cos_p, sin_p = abs(math.cos(psi)), abs(math.sin(psi))
+    reach_x = half_l + half_l * cos_p + half_w * sin_p + limits.sole_clearance_m
+    reach_y = half_w + half_l * sin_p + half_w * cos_p + limits.sole_clearance_m
+    if abs(x_local) >= reach_x or abs(y_local) >= reach_y:
+        return xy
+    outward = 1.0 if support.side == "right" else -1.0  # the swing foot's side
+    y_local = outward * reach_y
+    return np.array(
+        [support.x_m + c * x_local - s * y_local, support.y_m + s * x_local + c * y_local]
+    )
 
 
 def reference_dcm_xy(pattern: Pattern, t_s: float, omega: float) -> np.ndarray:
@@ -219,7 +252,7 @@ class InStepAdjustment:
         tau_s = t_s if o is None else o.clock_s(t_s)
         self._override = _Override(
             step.step.side, t_s + remaining_s, t_s, coefficients, target,
-            step.t_touchdown_s, t_s, tau_s, arrive_s,
+            step.t_touchdown_s, t_s, tau_s, arrive_s, inputs.support_foot, inputs.limits,
         )  # fmt: skip
         moved = math.hypot(target.x_m - step.step.x_m, target.y_m - step.step.y_m)
         self.max_offset_m = max(self.max_offset_m, moved)
