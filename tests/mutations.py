@@ -45,6 +45,7 @@ SELECTION = (
     "tests/sim/test_leg_stretch.py",
     "tests/sim/test_campaign.py::test_the_worst_seeds_found_walk_their_whole_run[72]",
     "tests/sim/test_baselines.py::test_run_stays_within_its_baseline[push_swing_side-on]",
+    "tests/sim/test_terrain_walks.py::test_stairs_commanded_off_the_treads_are_walked_on_fitted_landings",
 )
 
 
@@ -207,6 +208,12 @@ MUTATIONS = (
         "ARRIVAL_FRACTION = 1.0",
         "the moved swing reaches its landing only at touchdown, so a foot the tilt lowers "
         "early lands short",
+    ),
+    Mutation(
+        "terrain_fit_ignored", "walker/planning/online.py",
+        "clipped = fit_footstep(self.terrain, support, clipped, self.limits)",
+        "clipped = clipped",
+        "the planner lands every step where the command puts it, across a riser or not",
     ),
     Mutation(
         "stretch_drop_ignored_by_the_loop", "walker/control/targets.py",

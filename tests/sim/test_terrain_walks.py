@@ -18,6 +18,7 @@ from walker.frontends.run import run_scenario
 from walker.logs.reader import read_log
 from walker.metrics import StateSeries, compute_metrics
 from walker.model import RobotModel
+from walker.planning.footsteps import StepLimits
 from walker.robots.builder import build_model
 from walker.scenario import load_scenario, with_overrides
 from walker.terrain import Friction, Rough, Slope, Stairs, Step, Terrain
@@ -196,3 +197,23 @@ def test_on_the_known_slope_the_soles_land_tilted_with_it() -> None:
     metrics = compute_metrics(StateSeries.from_records(records), (0.24, 0.14))
     assert metrics.zmp_error_rms_mm < 30.0
     assert metrics.touchdowns_early == 0
+
+
+def test_stairs_commanded_off_the_treads_are_walked_on_fitted_landings(tmp_path: Path) -> None:
+    """At 0.2 m a step on 0.25 m treads every landing is moved onto one tread (clip
+    events with the reason ``terrain``), every sole that stands lies on one surface,
+    and the walk completes; without the fit it falls (the scenario's comment)."""
+    from walker.planning.footsteps.terrain_fit import FIT_TOLERANCE_M, sole_misfit_m
+
+    end, records, _ = _walk_known("stairs_fitted")
+    assert end.reason.value == "completed"
+    terrain = load_scenario(TERRAIN_DIR / "stairs_fitted.toml").terrain
+    limits = StepLimits()
+    landed = [r.regeneration.landed for r in records if r.regeneration is not None]
+    landed = [s for s in landed if s is not None]
+    assert len(landed) >= 12
+    assert all(sole_misfit_m(terrain, s, limits) <= FIT_TOLERANCE_M for s in landed)
+    clips = [r.regeneration.clips for r in records if r.regeneration is not None]
+    reasons = [c.reason for cs in clips for c in cs]
+    assert sum("terrain" in r.split("+") for r in reasons) >= 6
+    assert max(r.p_world_pelvis[2] for r in records) > records[0].p_world_pelvis[2] + 0.35

@@ -290,6 +290,7 @@ class WalkingSimulation:
             self.walk.first_swing,
             self.walk.max_steps,
             corrector=self.multibody.correct_fast,
+            terrain=None if self.known_terrain is None else self.known_terrain.terrain,
         )
         self._com_ref_now: np.ndarray | None = None
         self._sole_heights: list[list[float]] = []

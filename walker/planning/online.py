@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -40,7 +41,11 @@ from walker.planning.footsteps import (
     next_footstep_clipped,
     offset_footstep,
 )
+from walker.planning.footsteps.terrain_fit import fit_footstep
 from walker.planning.pattern import Pattern
+
+if TYPE_CHECKING:
+    from walker.terrain import Terrain
 
 HORIZON_STEPS = 3
 __all__ = ["HORIZON_STEPS", "Corrector", "OnlinePlanner", "Regeneration"]
@@ -88,6 +93,9 @@ class OnlinePlanner:
         max_steps: Stop after this many steps (``None``: no limit).
         corrector: Applied to every new cart-table pattern (multi-body correction), or
             ``None``; never applied when ``config.generator`` is ``"lip"``.
+        terrain: The known terrain, or ``None`` on the flat floor: every planned
+            landing is then moved along its heading until its sole lies on one surface
+            (:func:`~walker.planning.footsteps.terrain_fit.fit_footstep`).
 
     Raises:
         UnknownComponentError: No generator ``config.generator`` is installed.
@@ -103,8 +111,10 @@ class OnlinePlanner:
         first_swing: Side = "left",
         max_steps: int | None = None,
         corrector: Corrector | None = None,
+        terrain: Terrain | None = None,
     ) -> None:
         self.config = config
+        self.terrain = terrain
         self.limits = limits
         self.left = left
         self.right = right
@@ -211,6 +221,8 @@ class OnlinePlanner:
             if k == 0 and step_offset_xy is not None:
                 offset = offset_footstep(support, clipped.step, step_offset_xy, self.limits)
                 clipped = ClippedStep(offset.step, clipped.clip or offset.clip)
+            if self.terrain is not None:
+                clipped = fit_footstep(self.terrain, support, clipped, self.limits)
             deficit = clipped.yaw_deficit_rad
             if k == 0:
                 self._deficit_after_next = deficit

@@ -21,6 +21,12 @@ class ClipReason(StrEnum):
     """The soles were closer than ``sole_clearance_m``; the step was shrunk."""
     RATE = "rate"
     """The command changed faster than one step may change from the step before."""
+    TERRAIN = "terrain"
+    """The sole would have landed across an edge of the known terrain; the landing was
+    moved along its heading to where it lies on one surface."""
+    TERRAIN_UNFIT = "terrain_unfit"
+    """The sole lands across an edge of the known terrain and no place within reach
+    fits: the landing was kept, and its ``clip`` event says so."""
 
 
 @dataclass(frozen=True)
