@@ -160,3 +160,30 @@ def test_walker_drive_headless_cli(robot, tmp_path: Path, capsys) -> None:
     assert "take 1: closed at 2.00 s" in capsys.readouterr().out
     assert load_scenario(record).commands[0].params.sx_m == 0.05
     assert main(["drive", "--headless"]) == 2  # needs a script
+
+
+def test_a_drive_on_terrain_climbs_it_and_its_record_replays_on_it(robot, tmp_path: Path) -> None:
+    """Driven from a terrain scenario, the model has the terrain, the walk climbs the
+    stairs on fitted landings, and the record carries the [terrain] table so that
+    ``walker run`` replays the drive on the same ground to the same states."""
+    scenario, origin = drive_scenario(
+        str(SCENARIOS / "terrain" / "stairs_fitted.toml"), robot, "up"
+    )
+    on_stairs = robot.with_terrain(scenario.terrain)
+    assert on_stairs.model.ngeom > robot.model.ngeom
+    session = DriveSession(scenario, on_stairs, origin, tmp_path / "up.mcap", tmp_path / "up.toml")
+    script = [key("ENTER", 0), *(key("UP", 0) for _ in range(4))]  # 0.2 m a step
+    ticks = 1600  # 8 s: up the four risers
+    takes = run_drive(session, ScriptedSource(script), ticks)
+    assert not takes[0].end.fell
+    recorded = load_scenario(tmp_path / "up.toml")
+    assert recorded.terrain == scenario.terrain
+    states = _states(tmp_path / "up.mcap")
+    assert states["soles"][:, 2].max() > 0.35  # a sole on the fourth tread (0.4 m)
+    result = run_scenario(
+        recorded, robot=robot.with_terrain(recorded.terrain), log_path=tmp_path / "again.mcap"
+    )
+    assert result.end_reason == "completed"
+    replayed = _states(tmp_path / "again.mcap")
+    for name, values in states.items():
+        assert np.abs(values - replayed[name]).max() <= STATE_TOLERANCE_M, name

@@ -276,3 +276,32 @@ def test_episode_log_reads_back(tmp_path: Path) -> None:
     assert log.sole_size_m == pytest.approx(env.robot.sole_size_m)
     second = read_log(tmp_path / "episode_0001.mcap")
     assert second.events[-1] == {"t": pytest.approx(0.1), "kind": "end", "detail": "closed"}
+
+
+def test_a_scenario_puts_the_env_on_its_terrain_and_walk() -> None:
+    """``scenario=`` builds the file's terrain into the env's model and walks with its
+    [walk] and [stabilizer]; commanded forward, the robot climbs the stairs."""
+    stairs = Path(__file__).parents[2] / "scenarios" / "terrain" / "stairs_fitted.toml"
+    env = gymnasium.make("walker/Walk-v0", scenario=str(stairs)).unwrapped
+    assert env.model.ngeom > HRP2LWalkEnv().model.ngeom
+    assert env.sim.walk.com_height_m == pytest.approx(0.70) and env.sim.walk.max_steps is None
+    env.reset(seed=0)
+    pelvis_z0 = float(env.data.xpos[env.robot.pelvis_body][2])
+    for _ in range(80):  # 8 s at 0.2 m a step: up the four risers
+        _, _, terminated, _, info = env.step(FORWARD_ACTION)
+        assert not terminated, info["fall_reason"]
+    assert float(env.data.xpos[env.robot.pelvis_body][2]) > pelvis_z0 + 0.3
+
+
+def test_a_bad_scenario_for_the_env_is_one_error(tmp_path: Path) -> None:
+    from walker.errors import ScenarioError
+
+    bad = tmp_path / "bad.toml"
+    bad.write_text('name = "x"\ndescription = "x"\nduration_s = -1.0\n')
+    with pytest.raises(ScenarioError, match="duration_s"):
+        HRP2LWalkEnv(scenario=bad)
+    stairs = Path(__file__).parents[2] / "scenarios" / "terrain" / "stairs_fitted.toml"
+    with pytest.raises(ConfigError, match="cannot be combined"):
+        HRP2LWalkEnv(
+            scenario=stairs, xml_file=Path(__file__).parents[2] / "models" / "hrp2l" / "hrp2l.xml"
+        )

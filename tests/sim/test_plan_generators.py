@@ -14,6 +14,7 @@ from walker.frontends.plan import (
     leg_extension_m,
     plan_config,
     plan_generators,
+    plan_scenario,
     reachable_com_height,
 )
 from walker.model import RobotModel
@@ -92,3 +93,18 @@ def test_bench_lip_regeneration(robot: RobotModel) -> None:
     scenario = load_scenario(FORWARD, robot.body_names)
     ms, count = bench_lip_regeneration(robot, scenario, walks=1)
     assert ms > 0 and count >= 5
+
+
+def test_walker_plan_fits_the_landings_onto_known_terrain(robot: RobotModel) -> None:
+    """``walker plan`` on a known-terrain scenario: every landing lies on one surface."""
+    from walker.planning.footsteps import Footstep, StepLimits
+    from walker.planning.footsteps.terrain_fit import FIT_TOLERANCE_M, sole_misfit_m
+
+    path = Path(__file__).parents[2] / "scenarios" / "terrain" / "stairs_fitted.toml"
+    scenario = load_scenario(path)
+    result = plan_scenario(scenario, robot=robot)
+    steps = [Footstep(f["side"], f["x"], f["y"], f["yaw"]) for f in result.footsteps]
+    assert len(steps) >= 12
+    misfit = [sole_misfit_m(scenario.terrain, s, StepLimits()) for s in steps]
+    assert max(misfit) <= FIT_TOLERANCE_M
+    assert {round(s.x_m - p.x_m, 3) for p, s in zip(steps, steps[1:], strict=False)} >= {0.25}

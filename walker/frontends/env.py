@@ -11,6 +11,7 @@ at a time; :class:`gymnasium.envs.mujoco.MujocoEnv` provides rendering and seedi
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import os
@@ -307,15 +308,20 @@ class HRP2LWalkEnv(MujocoEnv, utils.EzPickle):
     |                        |             | to `episode_NNNN.mcap` there (give each env  |
     |                        |             | of a vector env its own directory)           |
     | `robot`                | `"hrp2l"`   | a robot of `models/` (`hrp2l`, `talos`, `g1`) |
+    | `scenario`             | `None`      | a scenario file: its `[walk]` (but no step   |
+    |                        |             | limit), `[stabilizer]` and `[terrain]`; the  |
+    |                        |             | agent gives the commands                     |
     | `xml_file`             | `None`      | MJCF scene instead of the robot's own model  |
     | `render_mode`          | `None`      | `"human"`, `"rgb_array"`, `"depth_array"`    |
     | `width`, `height`      | `480`       | rendered frame size (pixels)                 |
     | `camera_name`, `camera_id`, `default_camera_config` | | as in MujocoEnv    |
 
     Raises:
-        ConfigError: An argument is out of range (action mode, period, scale, target).
+        ConfigError: An argument is out of range (action mode, period, scale, target),
+            or ``xml_file`` is given with a scenario that has a ``[terrain]``.
         LogError: ``log_path`` is not an existing directory.
         ModelError: ``xml_file`` does not compile or lacks what walker needs.
+        ScenarioError: ``scenario`` is not a valid scenario file.
     """
 
     metadata = {"render_modes": ["human", "rgb_array", "depth_array"]}
@@ -335,6 +341,7 @@ class HRP2LWalkEnv(MujocoEnv, utils.EzPickle):
         log_path: str | Path | None = None,
         xml_file: str | Path | None = None,
         robot: str = "hrp2l",
+        scenario: str | Path | None = None,
         render_mode: str | None = None,
         width: int = DEFAULT_SIZE,
         height: int = DEFAULT_SIZE,
@@ -357,6 +364,7 @@ class HRP2LWalkEnv(MujocoEnv, utils.EzPickle):
             log_path=log_path,
             xml_file=xml_file,
             robot=robot,
+            scenario=scenario,
             render_mode=render_mode,
             width=width,
             height=height,
@@ -396,11 +404,24 @@ class HRP2LWalkEnv(MujocoEnv, utils.EzPickle):
             raise LogError(f"{self._log_dir}: log_path must be an existing directory")
 
         self.robot = RobotModel(xml_file, robot=robot)
-        self.sim = WalkingSimulation(
-            self.robot,
-            WalkConfig(),
-            self.robot.stabilizer_gains(enabled=bool(stabilizer)),
-        )
+        walk = WalkConfig()
+        gains = self.robot.stabilizer_gains(enabled=bool(stabilizer))
+        if scenario is not None:
+            from walker.retarget import scenario_for_robot
+            from walker.scenario import load_scenario
+
+            setting = scenario_for_robot(load_scenario(scenario), self.robot)
+            if xml_file is not None and not setting.terrain.flat:
+                raise ConfigError(
+                    f"xml_file and {scenario}'s [terrain] cannot be combined: the terrain "
+                    "is built into the robot's own model"
+                )
+            self.robot = self.robot.with_terrain(setting.terrain)
+            walk = dataclasses.replace(setting.walk, max_steps=None)
+            gains = dataclasses.replace(
+                setting.stabilizer, enabled=bool(stabilizer) and setting.stabilizer.enabled
+            )
+        self.sim = WalkingSimulation(self.robot, walk, gains)
         self._stabilizer = bool(stabilizer)
         control_dt_s = self.sim.control_dt_s
         periods = decision_period_s / control_dt_s

@@ -44,8 +44,9 @@ def drive_scenario(path: str | None, robot: RobotModel, name: str) -> tuple[Scen
         for key, value in data.get("walk", {}).items()
     }
     origin = DriveOrigin(
-        name, str(path), scenario.seed, walk, dict(data.get("stabilizer", {})), robot.name
-    )
+        name, str(path), scenario.seed, walk, dict(data.get("stabilizer", {})), robot.name,
+        data.get("terrain"),
+    )  # fmt: skip
     return scenario, origin
 
 
@@ -65,6 +66,7 @@ def main_drive(args: argparse.Namespace, robot: RobotModel) -> int:
     except ConfigError as exc:
         raise WalkerError(f"--push-impulse: {exc}") from exc
     scenario, origin = drive_scenario(args.scenario, robot, name)
+    robot = robot.with_terrain(scenario.terrain)  # the scenario's ground, if any
     script = load_script(args.script) if args.script is not None else None
     stabilizer = False if args.no_stabilizer else None
     session = DriveSession(scenario, robot, origin, log, record, settings, stabilizer)

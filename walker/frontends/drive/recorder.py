@@ -105,6 +105,8 @@ class DriveOrigin:
         walk: Its ``[walk]`` table as read from the file (keys a user set, only).
         stabilizer: Its ``[stabilizer]`` table likewise.
         robot: The robot driven (the record names it, so that it replays on it).
+        terrain: Its ``[terrain]`` table as read (the ground driven on, so that the
+            record replays on it), or ``None`` for the flat floor.
     """
 
     name: str
@@ -113,6 +115,7 @@ class DriveOrigin:
     walk: dict[str, Any] | None = None
     stabilizer: dict[str, Any] | None = None
     robot: str = "hrp2l"
+    terrain: dict[str, Any] | None = None
 
 
 class DriveRecorder:
@@ -190,6 +193,8 @@ class DriveRecorder:
         ]
         for table, values in (("walk", o.walk), ("stabilizer", o.stabilizer)):
             lines += table_lines(table, dict(values or {}))  # a component's table nested
+        if o.terrain:
+            lines += table_lines("terrain", o.terrain)  # [[terrain.feature]] entries
         lines += ["", "[expect]", "no_fall = true", *self._expect_comments(metrics)]
         for c in self.commands:
             lines += ["", f"[[command]]  # period {c.period}, t = {c.period * self.dt_s:.3f} s"]

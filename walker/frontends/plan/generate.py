@@ -71,7 +71,8 @@ def plan_scenario(
     runs until the next regeneration is kept and stitched.
 
     Args:
-        scenario: The scenario; only its walk settings and commands are used.
+        scenario: The scenario; only its walk settings, commands and known terrain (the
+            landings are fitted onto it) are used.
         robot: The compiled model; loaded from the default scene when ``None``.
         generator: ``"cart_table"`` or ``"lip"``; ``None``: the scenario's.
         book: Walk with the book's example parameters (:func:`plan_config`).
@@ -94,9 +95,10 @@ def plan_scenario(
         uncorrected.append(pattern)  # kept by reference: costs nothing inside the timing
         return multibody.correct(pattern, solver, report_final=True)
 
+    known = scenario.terrain.known()  # the landings are fitted onto known terrain
     planner = OnlinePlanner(
         config, limits, left, right, com_xy, config.first_swing, config.max_steps,
-        corrector=corrector,
+        corrector=corrector, terrain=None if known.flat else known,
     )  # fmt: skip
     dt = config.dt_s
     end_index = grid_index(scenario.duration_s, dt)
