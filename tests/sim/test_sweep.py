@@ -213,6 +213,16 @@ def test_terrain_sweeps_vary_their_feature(name: str, key: str, field: str, scal
     assert sorted(seen) == sorted((v, on) for v in values for on in (True, False))
 
 
+def test_the_rough_sweep_varies_amplitude_and_seed() -> None:
+    sweep = load_sweep(SWEEPS / "terrain_rough.toml")
+    assert len(sweep.cases) == 6 * 3 * 2
+    seen = set()
+    for case in sweep.cases:
+        (patch,) = parse_scenario(case.text).terrain.features
+        seen.add((patch.amplitude_m, patch.seed))
+    assert len(seen) == 18
+
+
 def test_a_terrain_key_the_feature_lacks_is_refused(tmp_path: Path) -> None:
     from walker.errors import ScenarioError
 
