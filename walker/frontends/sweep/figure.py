@@ -1,4 +1,5 @@
-"""The sweep's figure, ``summary.png``: push tolerance and the ZMP error histogram."""
+"""The sweep's figure, ``summary.png``: survival over the impulse (or the terrain) and the
+ZMP error histogram."""
 
 from __future__ import annotations
 
@@ -11,11 +12,12 @@ import numpy as np
 
 from walker.frontends.sweep.cases import survived
 from walker.frontends.sweep.file import Sweep
-from walker.frontends.sweep.keys import IMPULSE
+from walker.frontends.sweep.keys import FEATURE_KEY, IMPULSE
 
 
 def plot_summary(rows: Sequence[dict[str, Any]], sweep: Sweep, path: Path) -> Path:
-    """Push-tolerance heat map (for an impulse axis) and a histogram of the RMS ZMP error."""
+    """A survival heat map over the first impulse axis (push tolerance) or, failing one,
+    the first terrain-feature axis (a limit sweep), and a histogram of the RMS ZMP error."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -23,6 +25,7 @@ def plot_summary(rows: Sequence[dict[str, Any]], sweep: Sweep, path: Path) -> Pa
 
     by_case = {r["case"]: r for r in rows}
     impulse_axes = [k for k, _ in sweep.axes if k.endswith(f".{IMPULSE}")]
+    impulse_axes = impulse_axes or [k for k, _ in sweep.axes if FEATURE_KEY.match(k)]
     panels = 2 if impulse_axes else 1
     fig, axes = plt.subplots(1, panels, figsize=(6.5 * panels, 4.5), squeeze=False)
     if impulse_axes:
@@ -44,7 +47,7 @@ def plot_summary(rows: Sequence[dict[str, Any]], sweep: Sweep, path: Path) -> Pa
         ax.imshow(grid, cmap="RdYlGn", vmin=0.0, vmax=1.0, aspect="auto", interpolation="nearest")
         ax.set_xticks(range(len(impulses)), [f"{i:g}" for i in impulses], rotation=90, fontsize=7)
         ax.set_yticks(range(len(labels)), labels, fontsize=7)
-        ax.set_xlabel(f"{key} (N s)")
+        ax.set_xlabel(f"{key} (N s)" if key.endswith(f".{IMPULSE}") else key)
         ax.set_title("survived (green) / fell (red) / error or not run (white)")
     ax = axes[0, -1]
     rms = [r["zmp_error_rms_mm"] for r in rows if r.get("zmp_error_rms_mm") is not None]
