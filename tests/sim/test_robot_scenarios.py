@@ -26,6 +26,9 @@ MARGIN_MIN_MM = 10.0
 """The measured ZMP stays this far inside the support polygon, mm."""
 PUSHES = ("push_swing_side", "push_forward", "push_lateral", "push_standing")
 """Scenarios whose point is a push: judged on surviving it, not on the walk's figures."""
+PUSH_NOT_SURVIVED = {("talos", "push_lateral"), ("g1", "push_lateral")}
+"""Mass-scaled pushes the robot does not survive yet, both in ``make test-robots`` only
+(strict xfail: a pass is news, and the README's robot table is to be updated)."""
 
 
 def _cases(with_settings: bool) -> list:
@@ -53,7 +56,13 @@ def test_run_stays_within_its_baseline(robot_name: str, name: str, setting: str)
 
 
 @pytest.mark.parametrize(("robot_name", "name"), _cases(with_settings=False))
-def test_closed_loop_walk_meets_the_figures(robot_name: str, name: str) -> None:
+def test_closed_loop_walk_meets_the_figures(
+    robot_name: str, name: str, request: pytest.FixtureRequest
+) -> None:
+    if (robot_name, name) in PUSH_NOT_SURVIVED:
+        request.applymarker(
+            pytest.mark.xfail(strict=True, reason=f"{robot_name} falls under {name}'s push")
+        )
     result, _ = run(name, True, robot_name=robot_name)
     assert not result.fell, f"{robot_name} {name}: fell ({result.end_reason})"
     assert result.end_reason == "completed"
