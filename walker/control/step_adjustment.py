@@ -230,7 +230,9 @@ class InStepAdjustment:
             return
         if o is None and norm(self._error) <= self.gains.ankle_reach_m:
             return
-        target, short_m, crossing = self._landing(inputs, remaining_s)
+        # The reference DCM at the planned touchdown, once for every landing tried.
+        ref_td = reference_dcm_xy(pattern, step.t_touchdown_s, self.omega)
+        target, short_m, crossing = self._landing(inputs, remaining_s, ref_td)
         low_s = self.gains.min_time_to_touchdown_s
         # Sooner helps where the reach runs out, not where the landing would cross
         # under the support foot: that the next step catches.
@@ -240,12 +242,12 @@ class InStepAdjustment:
             and low_s < remaining_s <= self.gains.retime_horizon_s
         )
         if self.gains.step_timing and retime:
-            earliest_s, _ = self._earliest_needed(inputs, low_s, remaining_s)
+            earliest_s = self._earliest_needed(inputs, low_s, remaining_s, ref_td)
             # On the control grid, so the loop lands it in a period of its own.
             periods = max(1, math.floor(earliest_s / self.dt_s + 1e-9))
             if periods * self.dt_s < remaining_s - 0.5 * self.dt_s:
                 remaining_s = periods * self.dt_s
-                target, _, _ = self._landing(inputs, remaining_s)
+                target, _, _ = self._landing(inputs, remaining_s, ref_td)
         p0, v0, a0 = self._swing_state(t_s, pattern, k, step.step.side)
         arrive_s = min(remaining_s, max(ARRIVAL_FRACTION * remaining_s, FREEZE_S))
         coefficients = quintic_to_rest(p0, v0, a0, target.xy, arrive_s)
@@ -258,10 +260,11 @@ class InStepAdjustment:
         self.max_offset_m = max(self.max_offset_m, moved)
 
     def _landing(
-        self, inputs: PushRecoveryInput, remaining_s: float
+        self, inputs: PushRecoveryInput, remaining_s: float, ref_td: np.ndarray
     ) -> tuple[Footstep, float, bool]:
         """The feasible landing for a touchdown ``remaining_s`` from now, how far (m) it
-        falls short of the capture landing, and whether the sole clearance clipped it."""
+        falls short of the capture landing, and whether the sole clearance clipped it
+        (``ref_td``: the reference DCM at the planned touchdown)."""
         step = inputs.pattern.schedule.steps[0]
         # The capture offset (capped: step_offset_xy) and the whole of it, uncapped.
         capture = step_offset_xy(self.gains, self.omega, self._error, remaining_s)
@@ -273,9 +276,7 @@ class InStepAdjustment:
         shift = np.zeros(2)
         if t_land_s < step.t_touchdown_s - 0.5 * self.dt_s:
             # The reference DCM has not gone as far by the earlier touchdown.
-            shift = reference_dcm_xy(inputs.pattern, t_land_s, self.omega) - reference_dcm_xy(
-                inputs.pattern, step.t_touchdown_s, self.omega
-            )
+            shift = reference_dcm_xy(inputs.pattern, t_land_s, self.omega) - ref_td
         wanted = direction * max(desired, 0.0) + shift
         offset = capture + shift
         clipped = offset_footstep(inputs.support_foot, step.step, offset, inputs.limits)
@@ -285,21 +286,19 @@ class InStepAdjustment:
         return target, short_m, crossing
 
     def _earliest_needed(
-        self, inputs: PushRecoveryInput, low_s: float, high_s: float
-    ) -> tuple[float, Footstep]:
+        self, inputs: PushRecoveryInput, low_s: float, high_s: float, ref_td: np.ndarray
+    ) -> float:
         """The longest remaining time in ``[low_s, high_s]`` whose landing is feasible
-        (the shortest, ``low_s``, when none is), and that landing."""
-        target, short_m, _ = self._landing(inputs, low_s)
-        if short_m > TIMING_TOLERANCE_M:
-            return low_s, target
+        (the shortest, ``low_s``, when none is)."""
+        if self._landing(inputs, low_s, ref_td)[1] > TIMING_TOLERANCE_M:
+            return low_s
         for _ in range(_TIMING_BISECTIONS):
             mid_s = 0.5 * (low_s + high_s)
-            candidate, short_m, _ = self._landing(inputs, mid_s)
-            if short_m <= TIMING_TOLERANCE_M:
-                low_s, target = mid_s, candidate
+            if self._landing(inputs, mid_s, ref_td)[1] <= TIMING_TOLERANCE_M:
+                low_s = mid_s
             else:
                 high_s = mid_s
-        return low_s, target
+        return low_s
 
     def _swing_state(
         self, t_s: float, pattern: Pattern, k: int, side: str
