@@ -29,7 +29,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 from walker.control.records import SupportPhase
-from walker.planning.footsteps import Side
+from walker.planning.footsteps import Side, other_side
 
 TOUCHDOWN_TOLERANCE_S = 0.03
 """A touchdown this close to the plan is on time (no event), s."""
@@ -125,7 +125,7 @@ class TouchdownDetector:
             loaded = ft_normal_force_n[side] > self.force_n
             planned = self._planned_s[side]
             if planned is None:
-                swinging = support.supports(_other(side)) and not support.supports(side)
+                swinging = support.supports(other_side(side)) and not support.supports(side)
                 if not swinging:
                     self._swing_start_s[side] = None
                     continue
@@ -158,7 +158,3 @@ class TouchdownDetector:
                 self.late += 1
             return Touchdown(side, timing, t_s, planned)
         return None
-
-
-def _other(side: Side) -> Side:
-    return "right" if side == "left" else "left"
