@@ -54,6 +54,7 @@ from walker.planning.validation import check_range, require
 from walker.robots import DEFAULT_ROBOT, find_description, robot_names
 from walker.robots.description import RobotDescription
 from walker.terrain import FEATURES, Feature, Terrain
+from walker.terrain.features import SLOPE_ANGLE_MAX_DEG
 
 _REACH_KEYS = ("sx_min_m", "sx_max_m", "sy_min_m", "sy_max_m", "stheta_max_rad")
 
@@ -632,7 +633,8 @@ def _parse_feature(path: str, index: int, data: object) -> Feature:
         file_key = _DEGREE_KEYS.get(err.key, err.key)
         message = err.message
         if file_key != err.key:  # the range in the file's unit
-            message = f"must be an angle in (0, 20] deg, got {kwargs[err.key] * 180 / math.pi:g}"
+            got = math.degrees(kwargs[err.key])
+            message = f"must be an angle in (0, {SLOPE_ANGLE_MAX_DEG:g}] deg, got {got:g}"
         raise table.error(file_key, message) from None
 
 

@@ -41,6 +41,8 @@ START_X_MIN_M = 0.3
 """The robot stands on the flat floor around x = 0: a feature starts this far out, m."""
 WIDTH_MAX_M = 20.0
 """Widest (and longest) feature, m."""
+SLOPE_ANGLE_MAX_DEG = 20.0
+"""Steepest slope a scenario may give, deg."""
 FLOOR_MU = 1.0
 """The flat floor's sliding friction coefficient (the sole's, which sets the contact)."""
 
@@ -202,7 +204,9 @@ class Slope:
 
     def __post_init__(self) -> None:
         _check_common(self.start_x_m, self.width_m, self.mu_ground)
-        check_range("angle_rad", self.angle_rad, 0.0, math.radians(20.0), low_open=True)
+        check_range(
+            "angle_rad", self.angle_rad, 0.0, math.radians(SLOPE_ANGLE_MAX_DEG), low_open=True
+        )
         check_range("length_m", self.length_m, 0.2, WIDTH_MAX_M, unit="m")
         check_range("landing_m", self.landing_m, 0.1, WIDTH_MAX_M, unit="m")
 
