@@ -387,8 +387,6 @@ def _geom_record(m: Any, g: int) -> dict[str, Any]:
     }
 
 
-TERRAIN_PREFIX = "terrain/"
-"""Name prefix of the terrain's geoms (:mod:`walker.terrain.build`)."""
 TERRAIN_ENTITY_ID = "terrain"
 
 
@@ -401,8 +399,10 @@ def terrain_entity(robot: RobotModel, t: float = 0.0) -> SceneEntity | None:
     """
     import mujoco
 
+    from walker.terrain.build import GEOM_PREFIX
+
     m = robot.model
-    geoms = [g for g in range(m.ngeom) if (m.geom(g).name or "").startswith(TERRAIN_PREFIX)]
+    geoms = [g for g in range(m.ngeom) if (m.geom(g).name or "").startswith(GEOM_PREFIX)]
     if not geoms:
         return None
     entity = SceneEntity(

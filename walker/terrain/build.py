@@ -36,9 +36,13 @@ HFIELD_BASE_M = 0.02
 """Depth of a height field's solid base below its lowest point, m."""
 
 
+GEOM_PREFIX = "terrain/"
+"""Name prefix of every terrain geom (the log's scene finds them by it)."""
+
+
 def geom_prefix(index: int) -> str:
     """Name prefix of the geoms of ``[[terrain.feature]]`` entry ``index``."""
-    return f"terrain/{index}"
+    return f"{GEOM_PREFIX}{index}"
 
 
 def _contact(contact: Mapping[str, Any], mu: float | None) -> dict[str, Any]:
