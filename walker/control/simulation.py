@@ -419,9 +419,11 @@ class WalkingSimulation:
         return self.touchdowns.update(t, support, force, upcoming)
 
     def _on_ground(self, targets: BodyTargets, k: int) -> BodyTargets:
-        """The targets at sample ``k`` lifted onto the ground the feet found
-        (:class:`~walker.control.ground_adaptation.GroundAdaptation`); unchanged, the
-        very same arrays, while every touchdown was on time."""
+        """The targets at sample ``k`` lifted onto known terrain
+        (:class:`~walker.control.terrain_targets.KnownTerrainTargets`, which also sets
+        the soles' pitch for :meth:`_tilted`) and onto the ground the feet found
+        (:class:`~walker.control.ground_adaptation.GroundAdaptation`); on the flat floor
+        unchanged, the very same arrays, while every touchdown was on time."""
         if self.known_terrain is not None:
             targets, self._sole_pitch = self.known_terrain.apply(self.planner.pattern, k, targets)
         ground = self.ground
