@@ -9,10 +9,12 @@ import numpy as np
 import pytest
 
 from walker.control.multibody import HorizonMotion, MultibodyZmp
+from walker.control.terrain_targets import KnownTerrainTargets
 from walker.model import RobotModel
 from walker.planning.config import WalkConfig
 from walker.planning.footsteps import StepLimits, WalkParameters, stance_footsteps
 from walker.planning.online import OnlinePlanner
+from walker.terrain import Stairs, Terrain
 
 pytestmark = pytest.mark.sim
 
@@ -133,3 +135,56 @@ def test_correction_of_the_first_three_step_regeneration(
     com_home = home_stance(robot)[0]
     assert pattern.com[0] == pytest.approx(com_home, abs=1e-12)
     assert pattern.com[1] == pytest.approx(com_home, abs=1e-12)
+
+
+STAIRS = Terrain((Stairs(0.375, 0.12, 0.25, 4, known=True),))
+
+
+def test_on_known_stairs_the_correction_converges_on_the_lifted_motion(robot: RobotModel) -> None:
+    """The first regeneration climbs two 0.12 m treads (steps to x = 0.2, 0.5, 0.75).
+    Corrected on the horizon lifted onto the stairs, its multi-body ZMP (on the soles'
+    plane) meets the plan to 2 mm RMS; the flat plan's correction, moved the same way,
+    misses it by more than 20 mm RMS: the lifted swings, the rising CoM and the legs'
+    reach are what it leaves out."""
+    patterns = {}
+    for name, terrain in (("flat", None), ("lifted", STAIRS)):
+        mb = MultibodyZmp(robot, iterations=3, stride=1)
+        if terrain is not None:
+            mb.terrain = KnownTerrainTargets(terrain, 0.03, robot.sole_size_m[0])
+        plan = planner(robot, mb, corrector=mb, max_steps=10)
+        plan.terrain = STAIRS
+        patterns[name] = plan.regenerate(0.0, WalkParameters(0.25, 0.16)).pattern
+    lifted = patterns["lifted"]
+    assert [float(s.step.xy[0]) for s in lifted.schedule.steps] == pytest.approx([0.2, 0.5, 0.75])
+    rms_mm = [r["zmp_error_rms_mm"] for r in lifted.correction]
+    assert rms_mm[0] > 10.0 and rms_mm[-1] <= CORRECTED_RMS_MAX_MM, rms_mm
+    judge = MultibodyZmp(robot, iterations=0, stride=1)
+    judge.terrain = KnownTerrainTargets(STAIRS, 0.03, robot.sole_size_m[0])
+
+    def rms_on_stairs_mm(pattern) -> float:
+        error = judge.zmp(judge.motion(pattern)) - pattern.zmp_planned
+        return float(1e3 * np.sqrt(np.mean(np.sum(error**2, axis=1))))
+
+    assert rms_on_stairs_mm(lifted) <= CORRECTED_RMS_MAX_MM
+    assert rms_on_stairs_mm(patterns["flat"]) > 20.0
+    # The legs reach down from the lifted pelvis: the drop is deeper than the flat plan's.
+    assert lifted.pelvis_drop_m is not None
+    assert patterns["flat"].pelvis_drop_m is None or (
+        lifted.pelvis_drop_m.max() > patterns["flat"].pelvis_drop_m.max() + 0.01
+    )
+
+
+def test_the_load_share_is_the_loops_support_weights(robot: RobotModel) -> None:
+    from walker.control.multibody import left_share
+    from walker.control.targets import support_weights
+
+    mb = MultibodyZmp(robot, iterations=1, stride=2)
+    pattern = (
+        planner(robot, mb, corrector=mb, max_steps=10)
+        .regenerate(0.0, WalkParameters(0.2, 0.16))
+        .pattern
+    )
+    share = left_share(pattern)
+    expected = [support_weights(pattern, k)["left"] for k in range(len(pattern.t))]
+    np.testing.assert_allclose(share, expected, atol=1e-12)
+    assert {0.0, 1.0} <= set(share) and ((share > 0.0) & (share < 1.0)).any()

@@ -110,3 +110,22 @@ def test_virtual_plane_zmp_is_the_total_wrench_on_that_plane() -> None:
     one = virtual_plane_zmp([(f1, p1)])
     assert one is not None
     np.testing.assert_allclose(one, p1[:2], atol=1e-15)
+
+
+def test_the_horizon_the_correction_reads_is_the_loops_targets_at_every_sample() -> None:
+    """The multi-body correction moves the horizon as the loop moves the robot: the
+    lifted horizon is, sample by sample, what :meth:`apply` gives the loop."""
+    pattern = _pattern()
+    known = KnownTerrainTargets(STAIRS, CLEARANCE_M, SOLE_LENGTH_M)
+    horizon = known.horizon(pattern)
+    assert known.horizon(pattern) is horizon  # kept for the correction's iterations
+    for k in range(N):
+        lifted, pitch = known.apply(pattern, k, _targets(pattern, k))
+        for side in ("left", "right"):
+            np.testing.assert_allclose(horizon.soles[side][k], lifted.soles[side], atol=1e-12)
+            assert horizon.pitch_rad[side][k] == pytest.approx(pitch[side], abs=1e-12)
+        lift = lifted.p_world_pelvis[2] - _targets(pattern, k).p_world_pelvis[2]
+        assert horizon.pelvis_lift_m[k] == pytest.approx(lift, abs=1e-12)
+    # The swing's ground blends from the floor to the second tread; the support's is its tread.
+    assert horizon.ground_m["left"][0] == 0.0 and horizon.ground_m["left"][-1] == pytest.approx(0.2)
+    assert np.all(horizon.ground_m["right"] == pytest.approx(0.1))

@@ -36,7 +36,7 @@ def _rot_x(a: np.ndarray) -> np.ndarray:
     return out
 
 
-def _rot_y(a: np.ndarray) -> np.ndarray:
+def rot_y(a: np.ndarray) -> np.ndarray:
     c, s = np.cos(a), np.sin(a)
     out = np.zeros((*np.shape(a), 3, 3))
     out[..., 0, 0], out[..., 0, 2] = c, s
@@ -82,7 +82,7 @@ def leg_ik(
     R = (
         np.matmul(R_world_pelvis.transpose(0, 2, 1), R_world_foot)
         @ _rot_x(-ankle_roll)
-        @ _rot_y(-(knee + ankle_pitch))
+        @ rot_y(-(knee + ankle_pitch))
     )
     hip_yaw = np.arctan2(-R[:, 0, 1], R[:, 1, 1])
     cz, sz = np.cos(hip_yaw), np.sin(hip_yaw)

@@ -13,6 +13,18 @@ ZMP correction of the cart-table CoM.
    :math:`p_x = -\\tau_y / f_z`, :math:`p_y = \\tau_x / f_z`.
 4. :func:`walker.planning.pattern.apply_correction` then applies
    :math:`x := x - A^{-1}(p^* - p_d)`; repeat.
+
+On known terrain (:attr:`MultibodyZmp.terrain`) the horizon moves as the loop does: the
+soles and the pelvis are lifted and the soles pitched as
+:class:`~walker.control.terrain_targets.KnownTerrainTargets` lifts the loop's targets,
+the pelvis drop keeps the legs within reach of the lifted soles, and the ZMP is taken
+on the horizontal plane the measurement uses, at the height
+:math:`z_v = w_L g_L + w_R g_R` of the soles' ground weighted by their planned share of
+the load (in single support, the supporting sole's ground):
+:math:`p_x = -\tau_y(z_v) / f_z`, with the torque taken about :math:`(0, 0, z_v)`. The
+correction then also takes up what the cart table leaves out there: the ground
+reference's vertical acceleration :math:`\\ddot z_g` and the swing's rise over the
+treads.
 """
 
 from __future__ import annotations
@@ -20,15 +32,20 @@ from __future__ import annotations
 import copy
 import time
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
 
-from walker.control.leg_ik import NumericLegIk, leg_ik, rot_z
+from walker.control.leg_ik import NumericLegIk, leg_ik, rot_y, rot_z
 from walker.control.leg_stretch import StretchLimits, needed_drop_m, smoothed_drop_m
+from walker.control.records import SupportPhase
 from walker.model import SIDES, RobotModel
 from walker.planning.pattern import Pattern, StartConstrainedSolver, apply_correction
 from walker.planning.swing import quintic_blend
+
+if TYPE_CHECKING:
+    from walker.control.terrain_targets import KnownTerrainTargets
 
 
 @dataclass(frozen=True)
@@ -39,17 +56,34 @@ class HorizonMotion:
         qpos: Shape (N, nq).
         qvel: Shape (N, nv).
         qacc: Shape (N, nv).
+        plane_m: Height of the horizontal plane the ZMP is taken on, shape (N,), m;
+            ``None``: the floor, z = 0.
     """
 
     qpos: np.ndarray
     qvel: np.ndarray
     qacc: np.ndarray
+    plane_m: np.ndarray | None = None
 
 
 def pelvis_yaw(left_yaw: np.ndarray, right_yaw: np.ndarray) -> np.ndarray:
     """Pelvis heading halfway between the feet (circular mean), shape (N,)."""
     diff = (right_yaw - left_yaw + np.pi) % (2.0 * np.pi) - np.pi
     return left_yaw + 0.5 * diff
+
+
+def left_share(pattern: Pattern) -> np.ndarray:
+    """The left sole's share of the ground wrench at every sample, shape (N,): 1 or 0
+    in single support, in double support the planned ZMP's place along the line between
+    the feet, clipped to [0, 1] (:func:`walker.control.targets.support_weights` at
+    every sample)."""
+    s = pattern.sampled
+    share = np.where(s.support == SupportPhase.LEFT, 1.0, 0.0)
+    double = s.support == SupportPhase.DOUBLE
+    axis = s.left_foot[double, :2] - s.right_foot[double, :2]
+    along = np.einsum("ij,ij->i", pattern.zmp_planned[double] - s.right_foot[double, :2], axis)
+    share[double] = np.clip(along / np.einsum("ij,ij->i", axis, axis), 0.0, 1.0)
+    return share
 
 
 def solved_samples(n: int) -> np.ndarray:
@@ -128,6 +162,9 @@ class MultibodyZmp:
         self.stretch = StretchLimits()
         # The last horizon's pelvis drop, for continuity at the next regeneration.
         self._last_drop: tuple[float, np.ndarray] | None = None
+        self.terrain: KnownTerrainTargets | None = None
+        """Known terrain: the horizon's soles and pelvis are lifted onto it as the loop
+        lifts its targets, and the ZMP is taken on the plane of the soles' ground."""
         self._home_joints = {
             side: robot.home_qpos[robot.joint_qpos[6 * k : 6 * k + 6]]
             for k, side in enumerate(SIDES)
@@ -169,6 +206,11 @@ class MultibodyZmp:
         pos, yaw = self.pelvis_trajectory(replace(pattern, pelvis_drop_m=None))
         s = pattern.sampled
         soles = {"left": s.left_foot, "right": s.right_foot}
+        if self.terrain is not None:
+            # On known terrain the legs reach from the lifted pelvis to the lifted soles.
+            lifted = self.terrain.horizon(pattern)
+            pos[:, 2] += lifted.pelvis_lift_m
+            soles = {side: lifted.soles[side] for side in SIDES}
         need = needed_drop_m(pos, yaw, soles, self.robot.leg_span, self.stretch.stretch_ratio)
         dt, t0 = pattern.dt_s, float(pattern.t[0])
         drop = smoothed_drop_m(need, dt, self.stretch)
@@ -199,13 +241,25 @@ class MultibodyZmp:
         before[:2] += pattern.com_before - pattern.com[0]
         pos = np.concatenate([before[None], pos])
         yaw = np.concatenate([yaw[:1], yaw])
+        feet: dict[str, np.ndarray] = {
+            "left": pattern.sampled.left_foot, "right": pattern.sampled.right_foot
+        }  # fmt: skip
+        pitch: dict[str, np.ndarray] | None = None
+        plane_m = None
+        if self.terrain is not None:
+            lifted = self.terrain.horizon(pattern)
+            pos[1:, 2] += lifted.pelvis_lift_m
+            pos[0, 2] = pos[1, 2]
+            feet = {side: lifted.soles[side] for side in SIDES}
+            pitch = {side: lifted.pitch_rad[side] for side in SIDES}
+            share = left_share(pattern)
+            plane_m = share * lifted.ground_m["left"] + (1.0 - share) * lifted.ground_m["right"]
         R_pelvis = rot_z(yaw)
         qpos = np.zeros((n + 1, m.nq))
         root, dof = self.root_qpos, self.root_dof
         qpos[:, root : root + 3] = pos
         qpos[:, root + 3] = np.cos(0.5 * yaw)
         qpos[:, root + 6] = np.sin(0.5 * yaw)
-        feet = {"left": pattern.sampled.left_foot, "right": pattern.sampled.right_foot}
         if self.numeric_ik is not None:
             # Warm starts at the same times: a new horizon starts later than the last.
             t0 = float(pattern.t[0])
@@ -217,6 +271,8 @@ class MultibodyZmp:
         for k, side in enumerate(SIDES):
             sole = np.concatenate([feet[side][:1], feet[side]])
             R_sole = rot_z(sole[:, 3])
+            if pitch is not None:
+                R_sole = R_sole @ rot_y(np.concatenate([pitch[side][:1], pitch[side]]))
             if self.numeric_ik is not None:
                 # Solved on every second sample, the others interpolated (fourth order).
                 ik = self.numeric_ik[side]
@@ -229,7 +285,8 @@ class MultibodyZmp:
                 leg = robot.leg[side]
                 hip = pos + R_pelvis @ leg.hip_in_pelvis_m
                 ankle = sole[:, :3].copy()
-                if leg.ankle_in_sole_m[0] == 0.0 and leg.ankle_in_sole_m[1] == 0.0:
+                upright = pitch is None and not leg.ankle_in_sole_m[:2].any()
+                if upright:
                     ankle[:, 2] += leg.ankle_to_sole_m
                 else:
                     ankle += R_sole @ leg.ankle_in_sole_m
@@ -244,7 +301,7 @@ class MultibodyZmp:
         padded = np.concatenate([coords, 2 * coords[-1:] - coords[-2:-1]])
         qvel = (padded[2:] - padded[:-2]) / (2.0 * dt)
         qacc = (padded[2:] - 2.0 * padded[1:-1] + padded[:-2]) / (dt * dt)
-        return HorizonMotion(qpos[1:], qvel, qacc)
+        return HorizonMotion(qpos[1:], qvel, qacc, plane_m)
 
     def zmp(self, motion: HorizonMotion, still_from: int | None = None) -> np.ndarray:
         """Multi-body ZMP at every sample from ``mj_inverse``, shape (N, 2)."""
@@ -274,6 +331,9 @@ class MultibodyZmp:
         force = wrench[:, :3]
         yaw = 2.0 * np.arctan2(quat[:, 3], quat[:, 0])
         torque = np.einsum("nij,nj->ni", rot_z(yaw), wrench[:, 3:])
+        if motion.plane_m is not None:
+            pos = pos.copy()
+            pos[:, 2] -= motion.plane_m[idx]
         torque_floor = torque + np.cross(pos, force)
         zmp = np.stack(
             [-torque_floor[:, 1] / force[:, 2], torque_floor[:, 0] / force[:, 2]], axis=1

@@ -91,6 +91,10 @@ class LoopSettings:
         reference_lead_samples: The servos are sent the pattern this many samples ahead
             of now (1 = the end of this control period); more compensates the lag of
             the whole-body response behind the servo targets.
+        terrain_correction: On known terrain, run the multi-body correction (and the
+            pelvis drop) on the horizon lifted onto the terrain, as the loop moves
+            (:attr:`MultibodyZmp.terrain <walker.control.multibody.MultibodyZmp.terrain>`);
+            ``False`` corrects the flat plan.
     """
 
     ik_iterations: int = 1
@@ -101,6 +105,7 @@ class LoopSettings:
     torque_feedforward: bool = True
     swing_correction_s: float = 0.03
     reference_lead_samples: int = 4
+    terrain_correction: bool = True
 
 
 @dataclass(frozen=True)
@@ -235,6 +240,8 @@ class WalkingSimulation:
             else KnownTerrainTargets(known, self.walk.step_height_m, robot.sole_size_m[0])
         )
         """The targets lifted onto the terrain the planner is told of."""
+        if self.loop.terrain_correction:
+            self.multibody.terrain = self.known_terrain
         self._sole_pitch: dict[Side, float] = {"left": 0.0, "right": 0.0}
         self._feet_contact_adr = robot.sensor[FEET_CONTACT_SENSOR][0]
         self.weight_n = robot.total_mass_kg * float(-self.model.opt.gravity[2])

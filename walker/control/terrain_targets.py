@@ -31,15 +31,17 @@ lifted from the terrain query:
   horizontal ZMP equation :math:`p = x - (z_c / g)\\, \\ddot x` then holds only up to
   the vertical acceleration: :math:`p = x - z_c \\ddot x / (g + \\ddot z_g)`, an error of
   :math:`(x - p)\\, \\ddot z_g / g` (:meth:`KnownTerrainTargets.ground_reference_m` lets
-  a run measure :math:`\\ddot z_g`).
+  a run measure :math:`\\ddot z_g`). The multi-body correction
+  (:class:`~walker.control.multibody.MultibodyZmp`) runs on the lifted horizon
+  (:meth:`KnownTerrainTargets.horizon`), so the pattern's CoM takes that error up, with
+  the lifted swing's.
 
 Pure numpy (the terrain and the pattern's samples); the loop applies it.
 """
 
 from __future__ import annotations
 
-import math
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -59,8 +61,39 @@ PATH_SAMPLES = 24
 """Points along a swing's straight path at which the ground under the sole is read."""
 
 
-def _q(s: float) -> float:
-    return float(quintic_blend(np.array(s)))
+@dataclass(frozen=True)
+class LiftedSamples:
+    """Sole and pelvis targets of some samples of a pattern, lifted onto the terrain.
+
+    Attributes:
+        soles: Per side, sole centre x, y, z (m) and yaw (rad), shape (M, 4).
+        pitch_rad: Per side, the pitch that lays the sole on the ground, shape (M,).
+        ground_m: Per side, the ground height the sole stands on (across a swing, the
+            blend of its two ground heights), shape (M,); the pelvis is lifted by
+            their mean.
+    """
+
+    soles: dict[Side, np.ndarray]
+    pitch_rad: dict[Side, np.ndarray]
+    ground_m: dict[Side, np.ndarray]
+
+    @property
+    def pelvis_lift_m(self) -> np.ndarray:
+        """The ground reference :math:`z_g`: the mean ground of the feet, shape (M,)."""
+        return 0.5 * (self.ground_m["left"] + self.ground_m["right"])
+
+
+def _swing_bounds(codes: np.ndarray, other: int) -> tuple[np.ndarray, np.ndarray]:
+    """For every sample, the last sample before it and the first from it on whose
+    support code is not ``other`` (0 and N - 1 where there is none): a swing's double
+    supports on either side."""
+    n = len(codes)
+    index = np.arange(n)
+    not_other = codes != other
+    before = np.maximum.accumulate(np.where(not_other, index, -1))
+    before = np.concatenate([[-1], before[:-1]])  # strictly before
+    after = np.minimum.accumulate(np.where(not_other, index, n)[::-1])[::-1]
+    return np.maximum(before, 0), np.where(after == n, n - 1, after)
 
 
 class KnownTerrainTargets:
@@ -76,40 +109,93 @@ class KnownTerrainTargets:
         self.terrain = terrain
         self.clearance_m = clearance_m
         self.half_length_m = 0.5 * sole_length_m
+        self._bounds: tuple[np.ndarray, dict[Side, tuple[np.ndarray, np.ndarray]]] | None = None
+        self._horizon: tuple[Pattern, LiftedSamples] | None = None
 
-    def _height(self, x: float, y: float) -> float:
-        return float(self.terrain.height_m(x, y))
-
-    def _pitch(self, x: float, y: float, yaw: float) -> float:
+    def _pitch(self, xy: np.ndarray, yaw: np.ndarray) -> np.ndarray:
         """The pitch about the sole's y axis that lays it on the ground normal."""
-        n = self.terrain.normal(x, y)
-        along = math.cos(yaw) * float(n[0]) + math.sin(yaw) * float(n[1])
-        return math.atan2(along, float(n[2]))
+        n = self.terrain.normal(xy[:, 0], xy[:, 1])
+        along = np.cos(yaw) * n[:, 0] + np.sin(yaw) * n[:, 1]
+        return np.arctan2(along, n[:, 2])
 
-    def _swing(self, pattern: Pattern, k: int, side: Side) -> tuple[int, int] | None:
-        """The samples ``(k0, k1)`` of the double support before and after the swing
-        of ``side`` under way at ``k``, or ``None`` if it is not swinging."""
-        codes = pattern.sampled.support
-        other = SupportPhase.RIGHT if side == "left" else SupportPhase.LEFT
-        if int(codes[k]) != other:
-            return None
-        before = np.flatnonzero(codes[:k] != other)
-        after = np.flatnonzero(codes[k:] != other)
-        k0 = int(before[-1]) if before.size else 0
-        k1 = k + int(after[0]) if after.size else len(codes) - 1
-        return k0, k1
-
-    def _path_height(self, p0: np.ndarray, p1: np.ndarray, yaw: float) -> float:
-        """The highest ground under the sole (heel to toe) along the straight path."""
+    def _path_height(self, p0: np.ndarray, p1: np.ndarray, yaw: np.ndarray) -> np.ndarray:
+        """The highest ground under the sole (heel to toe) along each straight path
+        from ``p0`` to ``p1`` (shape (M, 2+)), shape (M,)."""
         s = np.linspace(0.0, 1.0, PATH_SAMPLES)
-        x = p0[0] + s * (p1[0] - p0[0])
-        y = p0[1] + s * (p1[1] - p0[1])
-        c, si = math.cos(yaw), math.sin(yaw)
+        x = p0[:, :1] + s * (p1[:, :1] - p0[:, :1])
+        y = p0[:, 1:2] + s * (p1[:, 1:2] - p0[:, 1:2])
+        c, si = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
         heights = [
             self.terrain.height_m(x + d * c, y + d * si)
             for d in (-self.half_length_m, 0.0, self.half_length_m)
         ]
-        return float(np.max(heights))
+        return np.max(np.stack(heights), axis=(0, 2))
+
+    def _swing_bounds(self, pattern: Pattern) -> dict[Side, tuple[np.ndarray, np.ndarray]]:
+        codes = pattern.sampled.support
+        if self._bounds is None or self._bounds[0] is not codes:
+            bounds: dict[Side, tuple[np.ndarray, np.ndarray]] = {
+                "left": _swing_bounds(codes, int(SupportPhase.RIGHT)),
+                "right": _swing_bounds(codes, int(SupportPhase.LEFT)),
+            }
+            self._bounds = (codes, bounds)
+            return bounds
+        return self._bounds[1]
+
+    def lift(
+        self, pattern: Pattern, ks: np.ndarray, soles: dict[Side, np.ndarray]
+    ) -> LiftedSamples:
+        """The sole targets ``soles`` (per side, shape (M, 4)) at samples ``ks`` of
+        ``pattern``, lifted onto the terrain."""
+        ks = np.minimum(ks, len(pattern.t) - 1)
+        codes = pattern.sampled.support[ks]
+        sampled = {"left": pattern.sampled.left_foot, "right": pattern.sampled.right_foot}
+        out: dict[Side, np.ndarray] = {}
+        pitch: dict[Side, np.ndarray] = {}
+        ground: dict[Side, np.ndarray] = {}
+        for side, (before, after) in self._swing_bounds(pattern).items():
+            other = SupportPhase.RIGHT if side == "left" else SupportPhase.LEFT
+            sole = np.array(soles[side], dtype=float, copy=True)
+            swinging = codes == other
+            h = self.terrain.height_m(sole[:, 0], sole[:, 1])
+            sole[:, 2] += np.where(swinging, 0.0, h)
+            g = h.copy()
+            p = self._pitch(sole[:, :2], sole[:, 3])
+            if swinging.any():
+                k = ks[swinging]
+                k0, k1 = before[k], after[k]
+                s = (k - k0) / np.maximum(k1 - k0, 1)
+                p0, p1 = sampled[side][k0], sampled[side][k1]
+                h0 = self.terrain.height_m(p0[:, 0], p0[:, 1])
+                h1 = self.terrain.height_m(p1[:, 0], p1[:, 1])
+                g[swinging] = h0 + (h1 - h0) * quintic_blend(s)
+                pitch0, pitch1 = self._pitch(p0[:, :2], p0[:, 3]), self._pitch(p1[:, :2], p1[:, 3])
+                p[swinging] = pitch0 + (pitch1 - pitch0) * quintic_blend(s)
+                swing = sole[swinging]
+                path = self._path_height(p0, p1, swing[:, 3])
+                top = np.maximum(np.maximum(h0, h1), path) + self.clearance_m
+                up = h0 + (top - h0) * quintic_blend(s / RISE_FRACTION)
+                down = h1 + (top - h1) * quintic_blend((1.0 - s) / RISE_FRACTION)
+                u = quintic_blend((s - HOLD_FRACTION) / (1.0 - 2.0 * HOLD_FRACTION))[:, None]
+                over = path != 0.0  # over the flat floor: the plan's own swing
+                lifted = swing.copy()
+                lifted[:, :2] = p0[:, :2] + u * (p1[:, :2] - p0[:, :2])
+                lifted[:, 2] = np.minimum(up, down)
+                swing[over] = lifted[over]
+                sole[swinging] = swing
+            out[side], pitch[side], ground[side] = sole, p, g
+        return LiftedSamples(out, pitch, ground)
+
+    def horizon(self, pattern: Pattern) -> LiftedSamples:
+        """Every sample of ``pattern`` lifted (the plan's own soles), kept for the
+        pattern: the multi-body correction reads it on each of its iterations."""
+        if self._horizon is not None and self._horizon[0].sampled is pattern.sampled:
+            return self._horizon[1]
+        s = pattern.sampled
+        ks = np.arange(len(pattern.t))
+        lifted = self.lift(pattern, ks, {"left": s.left_foot, "right": s.right_foot})
+        self._horizon = (pattern, lifted)
+        return lifted
 
     def apply(
         self, pattern: Pattern, k: int, targets: BodyTargets
@@ -119,44 +205,16 @@ class KnownTerrainTargets:
         Returns:
             The lifted targets, and each sole's pitch (rad) to lay it on the ground.
         """
-        k = min(k, len(pattern.t) - 1)
-        sampled = {"left": pattern.sampled.left_foot, "right": pattern.sampled.right_foot}
-        soles: dict[str, np.ndarray] = {}
-        pitch: dict[Side, float] = {}
-        ground: dict[Side, float] = {}
-        for side in ("left", "right"):
-            sole = targets.soles[side].copy()
-            swing = self._swing(pattern, k, side)
-            if swing is None:
-                h = self._height(float(sole[0]), float(sole[1]))
-                sole[2] += h
-                pitch[side] = self._pitch(float(sole[0]), float(sole[1]), float(sole[3]))
-                ground[side] = h
-                soles[side] = sole
-                continue
-            k0, k1 = swing
-            s = (k - k0) / max(k1 - k0, 1)
-            p0, p1 = sampled[side][k0], sampled[side][k1]
-            h0 = self._height(float(p0[0]), float(p0[1]))
-            h1 = self._height(float(p1[0]), float(p1[1]))
-            ground[side] = h0 + (h1 - h0) * _q(s)
-            path = self._path_height(p0, p1, float(sole[3]))
-            pitch0 = self._pitch(float(p0[0]), float(p0[1]), float(p0[3]))
-            pitch1 = self._pitch(float(p1[0]), float(p1[1]), float(p1[3]))
-            pitch[side] = pitch0 + (pitch1 - pitch0) * _q(s)
-            if path == 0.0:  # over the flat floor: the plan's own swing
-                soles[side] = sole
-                continue
-            top = max(h0, h1, path) + self.clearance_m
-            up = h0 + (top - h0) * _q(s / RISE_FRACTION)
-            down = h1 + (top - h1) * _q((1.0 - s) / RISE_FRACTION)
-            u = _q((s - HOLD_FRACTION) / (1.0 - 2.0 * HOLD_FRACTION))
-            sole[0] = p0[0] + u * (p1[0] - p0[0])
-            sole[1] = p0[1] + u * (p1[1] - p0[1])
-            sole[2] = min(up, down)
-            soles[side] = sole
+        soles_k: dict[Side, np.ndarray] = {
+            "left": targets.soles["left"][None], "right": targets.soles["right"][None]
+        }  # fmt: skip
+        lifted = self.lift(pattern, np.array([k]), soles_k)
+        soles = {side: lifted.soles[side][0] for side in ("left", "right")}
+        pitch: dict[Side, float] = {
+            side: float(lifted.pitch_rad[side][0]) for side in ("left", "right")
+        }
         pelvis = targets.p_world_pelvis.copy()
-        pelvis[2] += 0.5 * (ground["left"] + ground["right"])
+        pelvis[2] += float(lifted.pelvis_lift_m[0])
         return replace(targets, p_world_pelvis=pelvis, soles=soles), pitch
 
     def ground_reference_m(self, pattern: Pattern, k: int, targets: BodyTargets) -> float:
