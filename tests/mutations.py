@@ -46,6 +46,7 @@ SELECTION = (
     "tests/sim/test_campaign.py::test_the_worst_seeds_found_walk_their_whole_run[72]",
     "tests/sim/test_baselines.py::test_run_stays_within_its_baseline[push_swing_side-on]",
     "tests/sim/test_terrain_walks.py::test_stairs_commanded_off_the_treads_are_walked_on_fitted_landings",
+    "tests/sim/test_terrain_walks.py::test_stairs_of_014_m_need_the_correction_on_the_lifted_horizon",
 )
 
 
@@ -214,6 +215,12 @@ MUTATIONS = (
         "clipped = fit_footstep(self.terrain, support, clipped, self.limits)",
         "clipped = clipped",
         "the planner lands every step where the command puts it, across a riser or not",
+    ),
+    Mutation(
+        "terrain_correction_on_the_flat_plan", SIM,
+        "            self.multibody.terrain = self.known_terrain",
+        "            self.multibody.terrain = None",
+        "the multi-body correction on known terrain works on the flat plan, not the lifted one",
     ),
     Mutation(
         "stretch_drop_ignored_by_the_loop", "walker/control/targets.py",

@@ -287,7 +287,7 @@ def test_a_scenario_puts_the_env_on_its_terrain_and_walk() -> None:
     assert env.sim.walk.com_height_m == pytest.approx(0.70) and env.sim.walk.max_steps is None
     env.reset(seed=0)
     pelvis_z0 = float(env.data.xpos[env.robot.pelvis_body][2])
-    for _ in range(80):  # 8 s at 0.2 m a step: up the four risers
+    for _ in range(110):  # 11 s of 1 s steps at 0.2 m: up the four risers
         _, _, terminated, _, info = env.step(FORWARD_ACTION)
         assert not terminated, info["fall_reason"]
     assert float(env.data.xpos[env.robot.pelvis_body][2]) > pelvis_z0 + 0.3

@@ -217,3 +217,29 @@ def test_stairs_commanded_off_the_treads_are_walked_on_fitted_landings(tmp_path:
     reasons = [c.reason for cs in clips for c in cs]
     assert sum("terrain" in r.split("+") for r in reasons) >= 6
     assert max(r.p_world_pelvis[2] for r in records) > records[0].p_world_pelvis[2] + 0.35
+
+
+@pytest.mark.parametrize("correction", [True, False])
+def test_stairs_of_014_m_need_the_correction_on_the_lifted_horizon(correction: bool) -> None:
+    """``stairs_known`` with 0.14 m risers: corrected on the horizon lifted onto the
+    stairs (the default) the walk climbs and descends them; corrected on the flat plan,
+    the legs reach for the treads out of the drop's range and the robot falls."""
+    from walker.control.episode import run_episode
+    from walker.control.simulation import LoopSettings, WalkingSimulation
+    from walker.frontends.run import episode_for
+    from walker.scenario import command_at
+
+    scenario = load_scenario(TERRAIN_DIR / "stairs_known.toml")
+    (stairs,) = scenario.terrain.features
+    terrain = Terrain((dataclasses.replace(stairs, rise_m=0.14),))
+    scenario = with_overrides(scenario, terrain=terrain)
+    robot = RobotModel().with_terrain(terrain)
+    loop = LoopSettings(terrain_correction=correction)
+    sim = WalkingSimulation(robot, scenario.walk, scenario.stabilizer, loop)
+    end = run_episode(
+        episode_for(scenario, sim), lambda t: command_at(scenario, t), scenario.duration_s
+    )
+    if correction:
+        assert end.reason.value == "completed", end
+    else:
+        assert end.reason.value == "fall", end
