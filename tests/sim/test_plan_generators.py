@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from walker.control.multibody import MultibodyZmp
@@ -108,3 +109,34 @@ def test_walker_plan_fits_the_landings_onto_known_terrain(robot: RobotModel) -> 
     misfit = [sole_misfit_m(scenario.terrain, s, StepLimits()) for s in steps]
     assert max(misfit) <= FIT_TOLERANCE_M
     assert {round(s.x_m - p.x_m, 3) for p, s in zip(steps, steps[1:], strict=False)} >= {0.25}
+
+
+def test_walker_plan_corrects_the_lifted_stairs_walk_and_draws_the_stairs(
+    robot: RobotModel, tmp_path: Path
+) -> None:
+    """On known stairs ``walker plan`` corrects the horizon lifted onto them, as the loop
+    does: before the correction its multi-body ZMP misses the plan by the swings'
+    climb and the CoM's rise as well (17 mm RMS, against 12 mm for the same walk on
+    the flat), after it by 0.1 mm; the figure draws the stairs' height map."""
+    import dataclasses
+
+    from walker.frontends.plan_plot import plot_plan
+    from walker.scenario import with_overrides
+    from walker.terrain import Terrain
+
+    path = Path(__file__).parents[2] / "scenarios" / "terrain" / "stairs_known.toml"
+    scenario = load_scenario(path)
+    (stairs,) = scenario.terrain.features
+    flat = with_overrides(scenario, terrain=Terrain((dataclasses.replace(stairs, known=False),)))
+
+    def rms_mm(samples: dict, key: str) -> float:
+        error = samples[key] - samples["zmp_planned"]
+        return float(1e3 * np.sqrt(np.mean(np.sum(error**2, axis=1))))
+
+    on_stairs = plan_scenario(scenario, robot=robot)
+    on_flat = plan_scenario(flat, robot=robot)
+    assert rms_mm(on_stairs.samples, "zmp_multibody_after") < 1.0
+    before = rms_mm(on_stairs.samples, "zmp_multibody_before")
+    assert before > rms_mm(on_flat.samples, "zmp_multibody_before") + 3.0
+    png = plot_plan(on_stairs, tmp_path / "stairs.png", robot.sole_size_m, scenario.terrain)
+    assert png.stat().st_size > 10_000

@@ -35,7 +35,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
     elif args.plot is not None:
         from walker.frontends.plan_plot import plot_plan
 
-        plot = str(plot_plan(next(iter(plans.values())), args.plot, robot.sole_size_m))
+        plan = next(iter(plans.values()))
+        plot = str(plot_plan(plan, args.plot, robot.sole_size_m, scenario.terrain))
     if len(plans) > 1:
         return _print_plans(plans, plot, args.json)
     plan = next(iter(plans.values()))

@@ -6,7 +6,9 @@ Three panels from a :class:`~walker.frontends.run.PlanResult`:
   over the time it stands still on the floor), the reference ZMP, the cart-table ZMP
   of the cart CoM (:func:`~walker.planning.cart_table.zmp_of_com`), the multi-body ZMP
   before and after the correction, and the CoM;
-* the ground plane: the footprints as rectangles, and the ZMP and CoM paths.
+* the ground plane: the footprints as rectangles, and the ZMP and CoM paths; over the
+  scenario's terrain, the known ground's height as a shaded map and the ground the plan
+  is not told of outlined.
 """
 
 from __future__ import annotations
@@ -22,10 +24,44 @@ from walker.frontends.plan import PlanResult
 from walker.frontends.report import finish_ground_plane
 from walker.planning.cart_table import zmp_of_com
 from walker.planning.geometry import sole_corners
+from walker.terrain import Terrain
 
 _DPI = 120
 _STILL_TOL_M = 1e-9
 _SIDE_COLOR = {"left": "C0", "right": "C1"}
+_TERRAIN_GRID_M = 0.01
+"""Spacing of the samples of the known ground's height map in the ground-plane panel."""
+
+
+def _draw_terrain(fig: Any, ax: Any, terrain: Terrain) -> None:
+    """The known ground's height as a shaded map (with a colour bar), and the features
+    the plan is not told of outlined, dashed."""
+    from matplotlib.patches import Rectangle
+
+    surfaces = terrain.surfaces
+    if not surfaces:
+        return
+    known = terrain.known()
+    if known.surfaces:
+        x0 = min(f.start_x_m for f in known.surfaces) - 0.1
+        x1 = max(f.end_x_m for f in known.surfaces) + 0.1
+        half = 0.5 * max(f.width_m for f in known.surfaces)
+        x = np.arange(x0, x1 + _TERRAIN_GRID_M, _TERRAIN_GRID_M)
+        y = np.arange(-half, half + _TERRAIN_GRID_M, _TERRAIN_GRID_M)
+        heights = known.height_m(x[None, :], y[:, None])
+        image = ax.imshow(
+            heights, extent=(x[0], x[-1], y[0], y[-1]), origin="lower", cmap="Greys",
+            alpha=0.5, aspect="auto", zorder=0, interpolation="nearest",
+        )  # fmt: skip
+        fig.colorbar(image, ax=ax, shrink=0.5, label="known ground height (m)")
+    for n, f in enumerate(s for s in surfaces if not s.known):
+        ax.add_patch(
+            Rectangle(
+                (f.start_x_m, -0.5 * f.width_m), f.end_x_m - f.start_x_m, f.width_m,
+                fill=False, ec="0.3", ls="--", lw=1.0,
+                label="ground the plan is not told of" if n == 0 else None,
+            )
+        )  # fmt: skip
 
 
 def stance_intervals(foot: np.ndarray, t: np.ndarray) -> list[tuple[float, float, np.ndarray]]:
@@ -53,7 +89,10 @@ def stance_intervals(foot: np.ndarray, t: np.ndarray) -> list[tuple[float, float
 
 
 def plot_plan(
-    plan: PlanResult, png_path: str | os.PathLike[str], sole_size_m: Sequence[float]
+    plan: PlanResult,
+    png_path: str | os.PathLike[str],
+    sole_size_m: Sequence[float],
+    terrain: Terrain | None = None,
 ) -> Path:
     """Draw a plan into a PNG.
 
@@ -61,6 +100,7 @@ def plot_plan(
         plan: From :func:`walker.frontends.run.plan_scenario`.
         png_path: Where to write the figure.
         sole_size_m: Sole (length, width), m.
+        terrain: The scenario's terrain, drawn under the footprints.
 
     Returns:
         The path written.
@@ -114,6 +154,8 @@ def plot_plan(
     ax_x.legend(loc="best", fontsize=8)
     ax_y.set_xlabel("time (s)")
 
+    if terrain is not None:
+        _draw_terrain(fig, ax_ground, terrain)
     stance = [(f["side"], f["x"], f["y"], f["yaw"]) for f in plan.stance]
     landed = [(f["side"], f["x"], f["y"], f["yaw"]) for f in plan.footsteps]
     for n, (side, x, y, yaw) in enumerate(stance + landed):

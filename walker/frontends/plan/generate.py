@@ -7,11 +7,13 @@ import math
 import statistics
 import time
 from collections.abc import Iterable
+from dataclasses import replace
 
 import numpy as np
 
 from walker.control.multibody import MultibodyZmp
 from walker.control.simulation import robot_step_limits
+from walker.control.terrain_targets import KnownTerrainTargets
 from walker.frontends.plan.reach import evaluation_height, leg_extension_m
 from walker.frontends.plan.regenerations import (
     generation_ms,
@@ -71,8 +73,9 @@ def plan_scenario(
     runs until the next regeneration is kept and stitched.
 
     Args:
-        scenario: The scenario; only its walk settings, commands and known terrain (the
-            landings are fitted onto it) are used.
+        scenario: The scenario; only its walk settings, commands and known terrain are
+            used (the landings are fitted onto it, and the correction and the multi-body
+            ZMP run on the horizon lifted onto it, as the control loop's do).
         robot: The compiled model; loaded from the default scene when ``None``.
         generator: ``"cart_table"`` or ``"lip"``; ``None``: the scenario's.
         book: Walk with the book's example parameters (:func:`plan_config`).
@@ -96,6 +99,8 @@ def plan_scenario(
         return multibody.correct(pattern, solver, report_final=True)
 
     known = scenario.terrain.known()  # the landings are fitted onto known terrain
+    if not known.flat:  # and the correction runs on the horizon lifted onto it
+        multibody.terrain = KnownTerrainTargets(known, config.step_height_m, robot.sole_size_m[0])
     planner = OnlinePlanner(
         config, limits, left, right, com_xy, config.first_swing, config.max_steps,
         corrector=corrector, terrain=None if known.flat else known,
@@ -226,7 +231,11 @@ def _stitch(
             "zmp_planned": pattern.zmp_planned,
             "zmp_planned_before": before.zmp_planned,
             "com": pattern.com,
-            "zmp_multibody_before": multibody.evaluate(before),
+            # The uncorrected CoM, with the corrected pattern's pelvis drop (as the
+            # correction's first iteration has it).
+            "zmp_multibody_before": multibody.evaluate(
+                replace(before, pelvis_drop_m=pattern.pelvis_drop_m)
+            ),
             "zmp_multibody_after": multibody.evaluate(pattern),
             "left_foot": s.left_foot,
             "right_foot": s.right_foot,
