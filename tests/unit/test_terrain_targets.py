@@ -14,6 +14,8 @@ from walker.control.targets import BodyTargets
 from walker.control.terrain_targets import KnownTerrainTargets
 from walker.terrain import Slope, Stairs, Terrain
 
+SIDES = ("left", "right")
+
 SOLE_LENGTH_M = 0.24
 CLEARANCE_M = 0.03
 N = 161  # samples: 20 double support, 120 swing of the left foot, 21 double support
@@ -114,18 +116,26 @@ def test_virtual_plane_zmp_is_the_total_wrench_on_that_plane() -> None:
 
 def test_the_horizon_the_correction_reads_is_the_loops_targets_at_every_sample() -> None:
     """The multi-body correction moves the horizon as the loop moves the robot: the
-    lifted horizon is, sample by sample, what :meth:`apply` gives the loop."""
+    lifted horizon (one pass over every sample) is, sample by sample, the lift of that
+    sample alone, which :meth:`apply` gives the loop for targets off the plan."""
     pattern = _pattern()
     known = KnownTerrainTargets(STAIRS, CLEARANCE_M, SOLE_LENGTH_M)
     horizon = known.horizon(pattern)
     assert known.horizon(pattern) is horizon  # kept for the correction's iterations
     for k in range(N):
-        lifted, pitch = known.apply(pattern, k, _targets(pattern, k))
-        for side in ("left", "right"):
-            np.testing.assert_allclose(horizon.soles[side][k], lifted.soles[side], atol=1e-12)
-            assert horizon.pitch_rad[side][k] == pytest.approx(pitch[side], abs=1e-12)
-        lift = lifted.p_world_pelvis[2] - _targets(pattern, k).p_world_pelvis[2]
-        assert horizon.pelvis_lift_m[k] == pytest.approx(lift, abs=1e-12)
+        targets = _targets(pattern, k)
+        one = known.lift(pattern, np.array([k]), {s: targets.soles[s][None] for s in SIDES})
+        for side in SIDES:
+            np.testing.assert_array_equal(horizon.soles[side][k], one.soles[side][0])
+            assert horizon.pitch_rad[side][k] == one.pitch_rad[side][0]
+        assert horizon.pelvis_lift_m[k] == one.pelvis_lift_m[0]
+        # The loop's targets on the plan read the horizon; off it, the lift of the sample.
+        moved = BodyTargets(targets.p_world_pelvis, 0.0, dict(targets.soles))
+        moved.soles["right"] = targets.soles["right"] + np.array([0.0, 1e-9, 0.0, 0.0])
+        for lifted, _ in (known.apply(pattern, k, targets), known.apply(pattern, k, moved)):
+            assert lifted.soles["left"] == pytest.approx(one.soles["left"][0], abs=1e-8)
+            lift = lifted.p_world_pelvis[2] - targets.p_world_pelvis[2]
+            assert lift == pytest.approx(float(one.pelvis_lift_m[0]), abs=1e-12)
     # The swing's ground blends from the floor to the second tread; the support's is its tread.
     assert horizon.ground_m["left"][0] == 0.0 and horizon.ground_m["left"][-1] == pytest.approx(0.2)
     assert np.all(horizon.ground_m["right"] == pytest.approx(0.1))

@@ -205,16 +205,23 @@ class KnownTerrainTargets:
         Returns:
             The lifted targets, and each sole's pitch (rad) to lay it on the ground.
         """
-        soles_k: dict[Side, np.ndarray] = {
-            "left": targets.soles["left"][None], "right": targets.soles["right"][None]
-        }  # fmt: skip
-        lifted = self.lift(pattern, np.array([k]), soles_k)
-        soles = {side: lifted.soles[side][0] for side in ("left", "right")}
+        k = min(k, len(pattern.t) - 1)
+        s = pattern.sampled
+        if np.array_equal(targets.soles["left"], s.left_foot[k]) and np.array_equal(
+            targets.soles["right"], s.right_foot[k]
+        ):
+            lifted, row = self.horizon(pattern), k  # the plan's own soles: one pass a pattern
+        else:
+            soles_k: dict[Side, np.ndarray] = {
+                "left": targets.soles["left"][None], "right": targets.soles["right"][None]
+            }  # fmt: skip
+            lifted, row = self.lift(pattern, np.array([k]), soles_k), 0
+        soles = {side: lifted.soles[side][row].copy() for side in ("left", "right")}
         pitch: dict[Side, float] = {
-            side: float(lifted.pitch_rad[side][0]) for side in ("left", "right")
+            side: float(lifted.pitch_rad[side][row]) for side in ("left", "right")
         }
         pelvis = targets.p_world_pelvis.copy()
-        pelvis[2] += float(lifted.pelvis_lift_m[0])
+        pelvis[2] += float(lifted.pelvis_lift_m[row])
         return replace(targets, p_world_pelvis=pelvis, soles=soles), pitch
 
     def ground_reference_m(self, pattern: Pattern, k: int, targets: BodyTargets) -> float:
