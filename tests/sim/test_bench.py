@@ -26,6 +26,7 @@ FIGURES = (
     "closed_loop_unlogged_rtf", "physics_only_rtf", "overhead_ratio", "env_steps_per_s",
     "peak_rss_mb", "log_bytes_per_sim_s", "bench_wall_s", "lip_regeneration_ms",
     "sweep_one_worker_s", "sweep_two_workers_s", "sweep_speedup_ratio",
+    "stairs_regeneration_ms", "stairs_vs_flat_regeneration",
 )  # fmt: skip
 BREAKDOWN = ("cart_table_solve", "ik_horizon", "inverse_dynamics", "other")
 HUMANOID_FIGURES = ("humanoid_steps_per_s", "env_vs_humanoid_ratio")

@@ -12,6 +12,9 @@ invocation:
                                    breakdown), against the seed's 140 ms
 ``lip_regeneration_ms``            the same walk's three-step regenerations by the
                                    book's LIP generator (uncorrected), beside it
+``stairs_regeneration_ms``         the same on ``terrain/stairs_known.toml``: landings
+                                   fitted, the correction on the lifted horizon; and
+                                   its ratio to ``regeneration_ms``
 ``closed_loop_rtf``                ``scenarios/forward.toml`` through ``run_scenario``,
                                    logging on: simulated seconds per wall second
 ``physics_only_rtf``               the same simulated time of ``mj_step`` alone, the

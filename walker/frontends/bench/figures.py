@@ -29,6 +29,7 @@ from walker.frontends.bench.settings import (
     HUMANOID_ID,
     QUICK,
     SEED_REGENERATION_MS,
+    STAIRS,
     STROLL,
     progress,
 )
@@ -78,6 +79,10 @@ def run_bench(quick: bool = False) -> dict[str, Any]:
     progress("regeneration")
     regen = bench_regeneration(robot, forward, settings.regeneration_walks)
     lip_ms, lip_count = bench_lip_regeneration(robot, forward, settings.regeneration_walks)
+    stairs_scenario = load_scenario(STAIRS, robot.body_names)
+    stairs = bench_regeneration(
+        robot.with_terrain(stairs_scenario.terrain), stairs_scenario, settings.regeneration_walks
+    )
     progress("cart-table solve")
     cart_us = bench_cart_table_3steps(regen.first_walking, config, settings.cart_table_repeats)
     exponent, scaling_us = bench_cart_table_scaling(config, settings.scaling_repeats)
@@ -118,6 +123,8 @@ def run_bench(quick: bool = False) -> dict[str, Any]:
         "seed_regeneration_ms": SEED_REGENERATION_MS,
         "regeneration_vs_seed": regen.regeneration_ms / SEED_REGENERATION_MS,
         "lip_regeneration_ms": lip_ms,
+        "stairs_regeneration_ms": stairs.regeneration_ms,
+        "stairs_vs_flat_regeneration": stairs.regeneration_ms / regen.regeneration_ms,
         "lip_regeneration_count": lip_count,
         "closed_loop_rtf": loop.closed_loop_rtf,
         "closed_loop_unlogged_rtf": loop.closed_loop_unlogged_rtf,

@@ -11,6 +11,7 @@ import numpy as np
 
 from walker.control.multibody import MultibodyZmp
 from walker.control.simulation import LoopSettings, robot_step_limits
+from walker.control.terrain_targets import KnownTerrainTargets
 from walker.errors import WalkerError
 from walker.frontends.bench.settings import HORIZON_STEPS, SCALING_SIZES, SEED, nan_median
 from walker.frontends.plan import generation_ms, home_stance, offline_regenerations
@@ -52,7 +53,9 @@ def bench_regeneration(
     The planner starts from the home stance with the loop's corrector
     (:meth:`MultibodyZmp.correct_fast` with the :class:`LoopSettings` iterations and
     stride) and regenerates at every touchdown without physics. One walk warms the
-    factorization caches untimed; ``walks`` more are timed.
+    factorization caches untimed; ``walks`` more are timed. On a scenario with known
+    terrain the landings are fitted onto it and the correction runs on the lifted
+    horizon, as in the loop.
 
     Args:
         robot: The compiled model.
@@ -72,6 +75,9 @@ def bench_regeneration(
         robot, iterations=loop.correction_iterations, stride=loop.correction_stride
     )
     multibody.set_com_height(config.z_c_m)
+    known = scenario.terrain.known()
+    if not known.flat and loop.terrain_correction:
+        multibody.terrain = KnownTerrainTargets(known, config.step_height_m, robot.sole_size_m[0])
     left, right, com_xy = home_stance(robot)
     limits = robot_step_limits(robot, float(np.linalg.norm(left.xy - right.xy)))
     totals: list[float] = []
@@ -82,7 +88,7 @@ def bench_regeneration(
     for walk in range(walks + 1):
         planner = OnlinePlanner(
             config, limits, left, right, com_xy, config.first_swing, config.max_steps,
-            corrector=multibody.correct_fast,
+            corrector=multibody.correct_fast, terrain=None if known.flat else known,
         )  # fmt: skip
         before = dict(multibody.timing_ms)
         for regeneration in offline_regenerations(scenario, planner):

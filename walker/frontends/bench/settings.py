@@ -13,6 +13,7 @@ ROOT = Path(__file__).resolve().parents[3]
 SCENARIO_DIR = ROOT / "scenarios"
 FORWARD = SCENARIO_DIR / "forward.toml"
 STROLL = SCENARIO_DIR / "stroll.toml"
+STAIRS = SCENARIO_DIR / "terrain" / "stairs_known.toml"
 SEED_REGENERATION_MS = 140.0
 """Nishiwaki et al.'s three-step regeneration with multi-body correction (H7, dual
 Pentium II 750 MHz), as the book reports it, ms."""
@@ -91,6 +92,7 @@ TARGETS: dict[str, Target] = {
     "cart_table_3steps_us": Target("<= 200", high=200.0),
     "cart_table_scaling_exponent": Target("0.8 .. 1.2", low=0.8, high=1.2),
     "regeneration_ms": Target("< 140 (aim 10)", high=SEED_REGENERATION_MS),
+    "stairs_regeneration_ms": Target("< 140", high=SEED_REGENERATION_MS),
     "closed_loop_rtf": Target(">= 10", low=10.0),
     "closed_loop_unlogged_rtf": Target(">= 15", low=15.0),
     "overhead_ratio": Target("<= 5", high=5.0),

@@ -21,7 +21,8 @@ def format_table(result: dict[str, Any]) -> str:
     rows = [("figure", "value", "target", "")]
     names = [
         "cart_table_3steps_us", "cart_table_scaling_exponent", "regeneration_ms",
-        "regeneration_vs_seed", "lip_regeneration_ms", "closed_loop_rtf",
+        "regeneration_vs_seed", "lip_regeneration_ms", "stairs_regeneration_ms",
+        "stairs_vs_flat_regeneration", "closed_loop_rtf",
         "closed_loop_unlogged_rtf", "physics_only_rtf", "overhead_ratio", "env_steps_per_s",
         "humanoid_steps_per_s", "env_vs_humanoid_ratio", "sweep_speedup_ratio", "peak_rss_mb",
         "log_bytes_per_sim_s",
