@@ -47,6 +47,7 @@ SELECTION = (
     "tests/sim/test_baselines.py::test_run_stays_within_its_baseline[push_swing_side-on]",
     "tests/sim/test_terrain_walks.py::test_stairs_commanded_off_the_treads_are_walked_on_fitted_landings",
     "tests/sim/test_terrain_walks.py::test_stairs_of_014_m_need_the_correction_on_the_lifted_horizon",
+    "tests/sim/test_terrain_walks.py::test_known_stairs_are_climbed_and_descended_tread_by_tread",
 )
 
 
@@ -215,6 +216,12 @@ MUTATIONS = (
         "clipped = fit_footstep(self.terrain, support, clipped, self.limits)",
         "clipped = clipped",
         "the planner lands every step where the command puts it, across a riser or not",
+    ),
+    Mutation(
+        "swing_orientation_as_stiff_as_support", "walker/control/ik.py",
+        "SWING_ORIENTATION_COST = 0.1",
+        "SWING_ORIENTATION_COST = 1.0",
+        "the IK weighs the swing sole's orientation as the pelvis and the support",
     ),
     Mutation(
         "terrain_correction_on_the_flat_plan", SIM,

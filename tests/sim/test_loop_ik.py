@@ -7,7 +7,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from walker.control.ik import DAMPING, LoopIk, _se3
+from walker.control.ik import DAMPING, SWING_ORIENTATION_COST, LoopIk, _se3
 from walker.model import SIDES, RobotModel
 
 pytestmark = pytest.mark.sim
@@ -51,3 +51,29 @@ def test_the_ik_iterates_again_until_it_holds_a_far_target(robot: RobotModel) ->
         assert result.iterations == 1 + ik.extra_iterations
     assert errors[0] > 0.02  # one iteration loses the target
     assert errors[8] < 0.005  # held within 5 mm
+
+
+def test_an_unreachable_swing_orientation_stays_in_the_swing_sole(robot: RobotModel) -> None:
+    """The left sole lifted 0.25 m and pitched toe-up by 0.5 rad: the ankle stops at its
+    75 degree limit and the sole cannot be laid as asked. With every task weighed alike
+    the least squares moves the pelvis 25 mm off its target to make up for it; with
+    the swing sole's orientation softer (the default) the pelvis stays within 5 mm."""
+    data = mujoco.MjData(robot.model)
+    robot.reset_home(data)
+    pelvis = data.xpos[robot.pelvis_body].copy()
+    soles = {s: np.array([*data.site_xpos[robot.sole_site[s]], 0.0, 0.0, 0.0]) for s in SIDES}
+    soles["left"] = soles["left"] + np.array([0.05, 0.0, 0.25, 0.0, 0.0, -0.5])
+    off_mm = {}
+    for cost in (1.0, SWING_ORIENTATION_COST):
+        ik = LoopIk(robot, iterations=1, swing_orientation_cost=cost)
+        ik.reset(data.qpos)
+        ik.set_support({"left": False, "right": True})
+        for _ in range(200):  # converged
+            ik.solve(pelvis, 0.0, soles, 0.005)
+        d = ik.configuration.data
+        ankle = ik.configuration.q[robot.joint_qpos][robot.ankle_index["left"][0]]
+        assert ankle == pytest.approx(np.radians(-75.0), abs=1e-3)  # at its limit
+        off_mm[cost] = 1e3 * float(np.linalg.norm(d.xpos[robot.pelvis_body] - pelvis))
+        sole = d.site_xpos[robot.sole_site["right"]]
+        assert np.linalg.norm(sole - soles["right"][:3]) < 1e-4  # the support holds
+    assert off_mm[1.0] > 15.0 and off_mm[SWING_ORIENTATION_COST] < 5.0, off_mm

@@ -181,8 +181,10 @@ def test_known_stairs_are_climbed_and_descended_tread_by_tread() -> None:
                 heights.append(z - float(terrain.height_m(x, y)))
     assert max(abs(h) for h in heights) < 0.012
     assert max(r.p_world_pelvis[2] for r in records) > records[0].p_world_pelvis[2] + 0.35
+    # The flat floor's targets (the swing sole's orientation soft in the IK: with every
+    # IK task weighed alike the margin is 0, as the supporting sole rolls heel to toe).
     metrics = compute_metrics(StateSeries.from_records(records), (0.24, 0.14))
-    assert metrics.zmp_error_rms_mm < 30.0
+    assert metrics.zmp_error_rms_mm <= 20.0 and metrics.zmp_margin_min_mm >= 10.0, metrics
 
 
 def test_on_the_known_slope_the_soles_land_tilted_with_it() -> None:
@@ -195,7 +197,7 @@ def test_on_the_known_slope_the_soles_land_tilted_with_it() -> None:
     assert np.median(up) == pytest.approx(-theta, abs=math.radians(1.5))
     assert np.median(down) == pytest.approx(theta, abs=math.radians(1.5))
     metrics = compute_metrics(StateSeries.from_records(records), (0.24, 0.14))
-    assert metrics.zmp_error_rms_mm < 30.0
+    assert metrics.zmp_error_rms_mm <= 20.0 and metrics.zmp_margin_min_mm >= 10.0, metrics
     assert metrics.touchdowns_early == 0
 
 

@@ -58,6 +58,14 @@ MAX_EXTRA_ITERATIONS = 8
 """At most this many more iterations a period."""
 DAMPING = 1e-8
 """mink's Levenberg-Marquardt damping on every dof."""
+SWING_ORIENTATION_COST = 0.1
+"""Orientation cost of a swinging sole's task (the pelvis's and a supporting sole's are 1).
+
+Where a target is out of reach (a swing lifted over a riser puts the ankle pitch at its
+75 degree limit before the sole is level), the weighted least squares spreads the
+residual over every task: with equal costs it tilts the pelvis and moves the
+supporting leg, and the supporting sole's ZMP runs from heel to toe. Softer, the swing
+sole's orientation takes the residual itself."""
 
 
 def _write_pose(
@@ -91,6 +99,8 @@ class LoopIk:
         solver: QP solver name for mink.
         retry_error_m: Above this IK error, more iterations follow.
         max_extra_iterations: At most this many more a period.
+        swing_orientation_cost: Orientation cost of a sole that is not supporting
+            (:meth:`set_support`); 1 weighs it as the others.
     """
 
     def __init__(
@@ -100,12 +110,15 @@ class LoopIk:
         solver: str = "daqp",
         retry_error_m: float = RETRY_ERROR_M,
         max_extra_iterations: int = MAX_EXTRA_ITERATIONS,
+        swing_orientation_cost: float = SWING_ORIENTATION_COST,
     ) -> None:
         self.robot = robot
         self.iterations = iterations
         self.solver = solver
         self.retry_error_m = retry_error_m
         self.max_extra_iterations = max_extra_iterations
+        self.swing_orientation_cost = swing_orientation_cost
+        self._supporting: dict[str, bool] = {side: True for side in SIDES}
         self.extra_iterations = 0
         """Iterations beyond ``iterations`` so far (the cost of holding the targets)."""
         self.configuration = mink.Configuration(robot.model)
@@ -184,9 +197,19 @@ class LoopIk:
             raise mink.NoSolutionFound("daqp")
         return x / dt_s
 
+    def set_support(self, supporting: dict[str, bool]) -> None:
+        """Which soles support the robot at the targets solved next: a swinging sole's
+        orientation weighs :attr:`swing_orientation_cost`, a supporting one's 1."""
+        for side in SIDES:
+            if supporting[side] != self._supporting[side]:
+                cost = 1.0 if supporting[side] else self.swing_orientation_cost
+                self.sole_tasks[side].set_orientation_cost(cost)
+                self._supporting[side] = supporting[side]
+
     def reset(self, qpos: np.ndarray) -> None:
-        """Warm start from a full configuration."""
+        """Warm start from a full configuration, both soles supporting."""
         self.configuration.update(np.asarray(qpos, dtype=float).copy())
+        self.set_support({side: True for side in SIDES})
 
     def solve(
         self,

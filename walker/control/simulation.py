@@ -44,7 +44,7 @@ from walker.components.stabilizer import (
 )
 from walker.control.feedforward import TorqueFeedforward
 from walker.control.ground_adaptation import GroundAdaptation
-from walker.control.ik import LoopIk
+from walker.control.ik import SWING_ORIENTATION_COST, LoopIk
 from walker.control.measurement import ZmpMeasurement, ZmpSensors
 from walker.control.multibody import MultibodyZmp
 from walker.control.records import ControlPeriod, EndReason, SolePose, SupportPhase
@@ -91,6 +91,9 @@ class LoopSettings:
         reference_lead_samples: The servos are sent the pattern this many samples ahead
             of now (1 = the end of this control period); more compensates the lag of
             the whole-body response behind the servo targets.
+        swing_orientation_cost: The loop IK's orientation cost of a swinging sole
+            (:data:`walker.control.ik.SWING_ORIENTATION_COST`); 1 weighs it as the
+            pelvis and the supporting soles.
         terrain_correction: On known terrain, run the multi-body correction (and the
             pelvis drop) on the horizon lifted onto the terrain, as the loop moves
             (:attr:`MultibodyZmp.terrain <walker.control.multibody.MultibodyZmp.terrain>`);
@@ -105,6 +108,7 @@ class LoopSettings:
     torque_feedforward: bool = True
     swing_correction_s: float = 0.03
     reference_lead_samples: int = 4
+    swing_orientation_cost: float = SWING_ORIENTATION_COST
     terrain_correction: bool = True
 
 
@@ -205,7 +209,11 @@ class WalkingSimulation:
         # The IK and the feedforward run on the robot with its upper body welded at
         # home (its own model where it has no other joints): the upper body's servos
         # hold it there, so the legs-only model moves as the robot does.
-        self.ik = LoopIk(robot.legs, iterations=self.loop.ik_iterations)
+        self.ik = LoopIk(
+            robot.legs,
+            iterations=self.loop.ik_iterations,
+            swing_orientation_cost=self.loop.swing_orientation_cost,
+        )
         self.stabilizer: StabilizerComponent | None = None
         if gains.enabled:
             context = StabilizerContext(
@@ -599,6 +607,8 @@ class WalkingSimulation:
             soles = self.swing_correction.apply(soles, out.height_offsets)
         if self.known_terrain is not None:
             soles = {s: self._tilted(s, sole) for s, sole in soles.items()}
+        support = support_phase(self.planner.pattern, k + lead)
+        self.ik.set_support({side: support.supports(side) for side in SIDES})
         ik = self.ik.solve(ahead.p_world_pelvis, ahead.pelvis_yaw_rad, soles, self.walk.dt_s)
         self.ik_com = ik.com_world
         q_ref = ik.q_joints + self.joint_residual
