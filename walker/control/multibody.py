@@ -21,7 +21,7 @@ the pelvis drop keeps the legs within reach of the lifted soles, and the ZMP is 
 on the horizontal plane the measurement uses, at the height
 :math:`z_v = w_L g_L + w_R g_R` of the soles' ground weighted by their planned share of
 the load (in single support, the supporting sole's ground):
-:math:`p_x = -\tau_y(z_v) / f_z`, with the torque taken about :math:`(0, 0, z_v)`. The
+:math:`p_x = -\\tau_y(z_v) / f_z`, with the torque taken about :math:`(0, 0, z_v)`. The
 correction then also takes up what the cart table leaves out there: the ground
 reference's vertical acceleration :math:`\\ddot z_g` and the swing's rise over the
 treads.
