@@ -19,7 +19,7 @@ in the world frame, and the two feet combine weighted by :math:`f_z`.
 
 **Ground that is not flat** (a model built with a terrain). Each sole's F/T CoP is
 taken in that sole's own plane: the ground wrench is moved from the ankle to the sole
-site o and expressed in the sole frame, :math:`p_s = (-\tau_y / f_z,\\ \tau_x / f_z)`,
+site o and expressed in the sole frame, :math:`p_s = (-\\tau_y / f_z,\\ \\tau_x / f_z)`,
 then put back in the world, :math:`o + R_s (p_{s,x}, p_{s,y}, 0)`. Two soles on
 different planes have no common ZMP on the ground; after Kajita et al. (Introduction
 to Humanoid Robotics, ch. 3) the feet's wrenches combine on a **virtual plane**, here
@@ -28,8 +28,8 @@ the horizontal plane at their force-weighted mean height
 
 .. math::
 
-    p_x = \frac{\\sum_k (x_k f_{z,k} - (z_k - z_v) f_{x,k})}{\\sum_k f_{z,k}}, \\qquad
-    p_y = \frac{\\sum_k (y_k f_{z,k} - (z_k - z_v) f_{y,k})}{\\sum_k f_{z,k}},
+    p_x = \\frac{\\sum_k (x_k f_{z,k} - (z_k - z_v) f_{x,k})}{\\sum_k f_{z,k}}, \\qquad
+    p_y = \\frac{\\sum_k (y_k f_{z,k} - (z_k - z_v) f_{y,k})}{\\sum_k f_{z,k}},
 
 for the contact sensors' CoPs and for the F/T ones alike (a tilted sole's torque about
 its own normal is left out). The plan's ZMP is a horizontal point, on that plane as on
