@@ -48,6 +48,7 @@ SELECTION = (
     "tests/sim/test_terrain_walks.py::test_stairs_commanded_off_the_treads_are_walked_on_fitted_landings",
     "tests/sim/test_terrain_walks.py::test_stairs_of_014_m_need_the_correction_on_the_lifted_horizon",
     "tests/sim/test_terrain_walks.py::test_known_stairs_are_climbed_and_descended_tread_by_tread",
+    "tests/sim/test_terrain_walks.py::test_a_hidden_30_mm_step_up_needs_the_pelvis_lift_to_lag",
 )
 
 
@@ -216,6 +217,12 @@ MUTATIONS = (
         "clipped = fit_footstep(self.terrain, support, clipped, self.limits)",
         "clipped = clipped",
         "the planner lands every step where the command puts it, across a riser or not",
+    ),
+    Mutation(
+        "pelvis_lift_at_once", "walker/control/ground_adaptation.py",
+        "PELVIS_LIFT_TAU_S = 0.2",
+        "PELVIS_LIFT_TAU_S = 0.0",
+        "the ground adaptation lifts the pelvis at once, not by its lag",
     ),
     Mutation(
         "swing_orientation_as_stiff_as_support", "walker/control/ik.py",

@@ -198,6 +198,7 @@ def test_shipped_sweeps_load() -> None:
         ("terrain_slope", "angle_deg", "angle_rad", math.pi / 180.0),
         ("terrain_stairs", "rise_m", "rise_m", 1.0),
         ("terrain_step", "rise_m", "rise_m", 1.0),
+        ("terrain_step_up", "rise_m", "rise_m", 1.0),
         ("terrain_friction", "mu", "mu", 1.0),
     ],
 )  # fmt: skip

@@ -245,3 +245,26 @@ def test_stairs_of_014_m_need_the_correction_on_the_lifted_horizon(correction: b
         assert end.reason.value == "completed", end
     else:
         assert end.reason.value == "fall", end
+
+
+@pytest.mark.parametrize("lagged", [True, False])
+def test_a_hidden_30_mm_step_up_needs_the_pelvis_lift_to_lag(lagged: bool) -> None:
+    """``step_unknown`` onto a 30 mm platform: with the pelvis following the ground found
+    by its 0.2 s lag the walk climbs it; lifted at once (the weights' ramp alone), the
+    trailing leg overstretches while its sole still stands on the floor, and it falls."""
+    from walker.control.episode import run_episode
+    from walker.control.ground_adaptation import PelvisLift
+    from walker.frontends.run import episode_for, simulation_for
+    from walker.scenario import command_at
+
+    scenario = load_scenario(TERRAIN_DIR / "step_unknown.toml")
+    (step,) = scenario.terrain.features
+    terrain = Terrain((dataclasses.replace(step, rise_m=0.03),))
+    scenario = with_overrides(scenario, terrain=terrain)
+    sim = simulation_for(scenario, RobotModel().with_terrain(terrain))
+    if not lagged:
+        sim.pelvis_lift = {ahead: PelvisLift(sim.walk.dt_s, tau_s=0.0) for ahead in (False, True)}
+    end = run_episode(
+        episode_for(scenario, sim), lambda t: command_at(scenario, t), scenario.duration_s
+    )
+    assert end.reason.value == ("completed" if lagged else "fall"), end

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import pytest
 
 from walker.control.ground_adaptation import SEARCH_SPEED_M_S, GroundAdaptation
@@ -113,3 +115,21 @@ def test_flat_ground_leaves_every_offset_exactly_zero() -> None:
     _walk(SWING[1], detector, ground)
     assert ground.sole_offset_m("left", 0.03, False) == 0.0
     assert ground.pelvis_offset_m({"left": 0.5, "right": 0.5}) == 0.0
+
+
+def test_the_pelvis_lift_follows_its_target_with_a_first_order_lag() -> None:
+    """l_n = l* (1 - (1 - a)^n), a = dt / (tau + dt): 63 % after about tau, and exactly
+    0 while the target is 0 (a walk on the plan's ground is unchanged to the bit)."""
+    from walker.control.ground_adaptation import PELVIS_LIFT_TAU_S, PelvisLift
+
+    dt = 0.005
+    lift = PelvisLift(dt)
+    assert [lift.update(0.0) for _ in range(10)] == [0.0] * 10
+    a = dt / (PELVIS_LIFT_TAU_S + dt)
+    values = [lift.update(0.03) for _ in range(200)]
+    for n, value in enumerate(values, start=1):
+        assert value == pytest.approx(0.03 * (1.0 - (1.0 - a) ** n), rel=1e-9)
+    n_tau = int(round(PELVIS_LIFT_TAU_S / dt))
+    assert values[n_tau - 1] == pytest.approx(0.03 * (1.0 - math.exp(-1.0)), rel=0.02)
+    lift.reset()
+    assert lift.lift_m == 0.0

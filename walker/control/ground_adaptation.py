@@ -16,10 +16,11 @@ loop adapts the sole targets at each touchdown off the plan
   :data:`SEARCH_DEPTH_M` below the plan) until it is loaded; where it then stands is
   :math:`e_s`;
 * in the swings that follow, the sole moves on the plan's path lifted by :math:`e_s`
-  (it starts from the ground it stands on), and the pelvis is lifted by the support
-  weighted mean :math:`\\sum_s w_s e_s`, continuous because the weights ramp in
-  double support, so the legs keep their planned length over the ground they stand
-  on.
+  (it starts from the ground it stands on), and the pelvis is lifted towards the
+  support weighted mean :math:`\\sum_s w_s e_s` (continuous because the weights ramp
+  in double support), following it with the time constant :data:`PELVIS_LIFT_TAU_S`
+  (the loop's :class:`PelvisLift`), so the legs keep their planned length over the
+  ground they stand on without the trailing leg overstretching.
 
 With every touchdown on time (flat ground) all offsets stay exactly zero: the targets
 are the plan's, bit for bit. The plan's ground is z = 0 (terrain the planner is told
@@ -40,6 +41,11 @@ SEARCH_DEPTH_M = 0.06
 """Deepest a sole searches below its planned ground, m."""
 GROUND_ERROR_MAX_M = 0.12
 """Bound of the ground error e_s, m."""
+PELVIS_LIFT_TAU_S = 0.2
+"""Time constant with which the pelvis follows :meth:`GroundAdaptation.pelvis_offset_m`,
+s. Followed at once, the lift reaches the ground found under the leading sole while the
+trailing one still stands on the floor, and on a hidden 30 mm step that leg
+overstretches (the IK misses by 0.4 m) and the robot falls."""
 
 
 class GroundAdaptation:
@@ -114,3 +120,27 @@ class GroundAdaptation:
         if e["left"] == 0.0 and e["right"] == 0.0:
             return 0.0
         return weights["left"] * e["left"] + weights["right"] * e["right"]
+
+
+class PelvisLift:
+    """The pelvis lift, following its target :math:`\\sum_s w_s e_s` by a first-order
+    lag of :data:`PELVIS_LIFT_TAU_S`: :math:`l \\leftarrow l + \\frac{\\Delta t}{\\tau +
+    \\Delta t} (l^* - l)`, once a control period. Exactly 0 while the target is.
+
+    Args:
+        dt_s: The control period, s.
+        tau_s: The time constant, s.
+    """
+
+    def __init__(self, dt_s: float, tau_s: float = PELVIS_LIFT_TAU_S) -> None:
+        self.gain = dt_s / (tau_s + dt_s)
+        self.lift_m = 0.0
+
+    def reset(self) -> None:
+        """No lift."""
+        self.lift_m = 0.0
+
+    def update(self, target_m: float) -> float:
+        """One control period towards ``target_m``; the lift now, m."""
+        self.lift_m += self.gain * (target_m - self.lift_m)
+        return self.lift_m

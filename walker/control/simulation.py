@@ -43,7 +43,7 @@ from walker.components.stabilizer import (
     StabilizerOutput,
 )
 from walker.control.feedforward import TorqueFeedforward
-from walker.control.ground_adaptation import GroundAdaptation
+from walker.control.ground_adaptation import GroundAdaptation, PelvisLift
 from walker.control.ik import SWING_ORIENTATION_COST, LoopIk
 from walker.control.measurement import ZmpMeasurement, ZmpSensors
 from walker.control.multibody import MultibodyZmp
@@ -241,6 +241,10 @@ class WalkingSimulation:
             else None
         )
         """Closed loop: the sole and pelvis targets follow the ground the feet find."""
+        self.pelvis_lift = {
+            ahead: PelvisLift(self.walk.dt_s) for ahead in (False, True)
+        }  # fmt: skip
+        """The pelvis lifts of the targets now and of those the servos are sent (ahead)."""
         known = robot.terrain.known()
         self.known_terrain: KnownTerrainTargets | None = (
             None
@@ -291,6 +295,8 @@ class WalkingSimulation:
         self.touchdowns.reset()
         if self.ground is not None:
             self.ground.reset()
+        for lift in self.pelvis_lift.values():
+            lift.reset()
         left, right = stance_footsteps(
             x_m=0.0, y_m=0.0, width_m=float(np.ptp(self._sole_positions()[:, 1]))
         )
@@ -369,6 +375,11 @@ class WalkingSimulation:
         if self.ground is not None:
             z_soles = dict(zip(SIDES, self._sole_heights[-1], strict=True))  # read just now
             self.ground.update(t, self.walk.dt_s, support, touchdown, z_soles)
+            lead = self.loop.reference_lead_samples
+            for ahead, kk in ((False, k), (True, k + lead)):
+                w = support_weights(pattern, kk)
+                target = self.ground.pelvis_offset_m({"left": w["left"], "right": w["right"]})
+                self.pelvis_lift[ahead].update(target)
         com_ref = self._com_ref_now if self._com_ref_now is not None else sensed.p_world_com
         dcm_error = dcm_error_xy(
             sensed.p_world_com, sensed.v_world_com, com_ref, self._com_ref_vel, self.walk.omega
@@ -433,11 +444,12 @@ class WalkingSimulation:
                 upcoming[side] = planned.t_touchdown_s
         return self.touchdowns.update(t, support, force, upcoming)
 
-    def _on_ground(self, targets: BodyTargets, k: int) -> BodyTargets:
+    def _on_ground(self, targets: BodyTargets, k: int, ahead: bool = False) -> BodyTargets:
         """The targets at sample ``k`` lifted onto known terrain
         (:class:`~walker.control.terrain_targets.KnownTerrainTargets`, which also sets
         the soles' pitch for :meth:`_tilted`) and onto the ground the feet found
-        (:class:`~walker.control.ground_adaptation.GroundAdaptation`); on the flat floor
+        (:class:`~walker.control.ground_adaptation.GroundAdaptation`, the pelvis by its
+        lag :attr:`pelvis_lift`, of the targets ``ahead`` or of now); on the flat floor
         unchanged, the very same arrays, while every touchdown was on time."""
         if self.known_terrain is not None:
             targets, self._sole_pitch = self.known_terrain.apply(self.planner.pattern, k, targets)
@@ -449,8 +461,7 @@ class WalkingSimulation:
             s: ground.sole_offset_m(s, float(targets.soles[s][2]), support.supports(s))
             for s in SIDES
         }
-        weights = support_weights(self.planner.pattern, k)
-        lift = ground.pelvis_offset_m({"left": weights["left"], "right": weights["right"]})
+        lift = self.pelvis_lift[ahead].lift_m
         if lift == 0.0 and all(o == 0.0 for o in offsets.values()):
             return targets
         soles: dict[str, np.ndarray] = {}
@@ -601,7 +612,7 @@ class WalkingSimulation:
             self._height_offset(self.time_s + lead * self.walk.dt_s),
         )
         ahead = self._adjusted(ahead, self.time_s + lead * self.walk.dt_s)
-        ahead = self._on_ground(ahead, k + lead)
+        ahead = self._on_ground(ahead, k + lead, ahead=True)
         soles = ahead.soles
         if out is not None:
             soles = self.swing_correction.apply(soles, out.height_offsets)
