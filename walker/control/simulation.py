@@ -245,11 +245,8 @@ class WalkingSimulation:
             ahead: PelvisLift(self.walk.dt_s) for ahead in (False, True)
         }  # fmt: skip
         """The pelvis lifts of the targets now and of those the servos are sent (ahead)."""
-        known = robot.terrain.known()
-        self.known_terrain: KnownTerrainTargets | None = (
-            None
-            if known.flat
-            else KnownTerrainTargets(known, self.walk.step_height_m, robot.sole_size_m[0])
+        self.known_terrain = KnownTerrainTargets.of(
+            robot.terrain, self.walk.step_height_m, robot.sole_size_m[0]
         )
         """The targets lifted onto the terrain the planner is told of."""
         if self.loop.terrain_correction:

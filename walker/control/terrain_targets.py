@@ -112,6 +112,15 @@ class KnownTerrainTargets:
         self._bounds: tuple[np.ndarray, dict[Side, tuple[np.ndarray, np.ndarray]]] | None = None
         self._horizon: tuple[Pattern, LiftedSamples] | None = None
 
+    @classmethod
+    def of(
+        cls, terrain: Terrain, clearance_m: float, sole_length_m: float
+    ) -> KnownTerrainTargets | None:
+        """The targets on ``terrain``'s known part (:meth:`Terrain.known`), or ``None``
+        where the planner is told of nothing but the flat floor."""
+        known = terrain.known()
+        return None if known.flat else cls(known, clearance_m, sole_length_m)
+
     def _pitch(self, xy: np.ndarray, yaw: np.ndarray) -> np.ndarray:
         """The pitch about the sole's y axis that lays it on the ground normal."""
         n = self.terrain.normal(xy[:, 0], xy[:, 1])
@@ -221,7 +230,7 @@ class KnownTerrainTargets:
             side: float(lifted.pitch_rad[side][row]) for side in ("left", "right")
         }
         pelvis = targets.p_world_pelvis.copy()
-        pelvis[2] += float(lifted.pelvis_lift_m[row])
+        pelvis[2] += 0.5 * float(lifted.ground_m["left"][row] + lifted.ground_m["right"][row])
         return replace(targets, p_world_pelvis=pelvis, soles=soles), pitch
 
     def ground_reference_m(self, pattern: Pattern, k: int, targets: BodyTargets) -> float:

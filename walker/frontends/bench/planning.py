@@ -76,8 +76,10 @@ def bench_regeneration(
     )
     multibody.set_com_height(config.z_c_m)
     known = scenario.terrain.known()
-    if not known.flat and loop.terrain_correction:
-        multibody.terrain = KnownTerrainTargets(known, config.step_height_m, robot.sole_size_m[0])
+    if loop.terrain_correction:
+        multibody.terrain = KnownTerrainTargets.of(
+            known, config.step_height_m, robot.sole_size_m[0]
+        )
     left, right, com_xy = home_stance(robot)
     limits = robot_step_limits(robot, float(np.linalg.norm(left.xy - right.xy)))
     totals: list[float] = []

@@ -99,8 +99,8 @@ def plan_scenario(
         return multibody.correct(pattern, solver, report_final=True)
 
     known = scenario.terrain.known()  # the landings are fitted onto known terrain
-    if not known.flat:  # and the correction runs on the horizon lifted onto it
-        multibody.terrain = KnownTerrainTargets(known, config.step_height_m, robot.sole_size_m[0])
+    # ... and the correction runs on the horizon lifted onto it.
+    multibody.terrain = KnownTerrainTargets.of(known, config.step_height_m, robot.sole_size_m[0])
     planner = OnlinePlanner(
         config, limits, left, right, com_xy, config.first_swing, config.max_steps,
         corrector=corrector, terrain=None if known.flat else known,
