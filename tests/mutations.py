@@ -49,6 +49,7 @@ SELECTION = (
     "tests/sim/test_terrain_walks.py::test_stairs_of_014_m_need_the_correction_on_the_lifted_horizon",
     "tests/sim/test_terrain_walks.py::test_known_stairs_are_climbed_and_descended_tread_by_tread",
     "tests/sim/test_terrain_walks.py::test_a_hidden_30_mm_step_up_needs_the_pelvis_lift_to_lag",
+    "tests/sim/test_terrain_walks.py::test_a_jolt_on_rough_ground_is_not_taken_for_a_touchdown",
 )
 
 
@@ -223,6 +224,12 @@ MUTATIONS = (
         "PELVIS_LIFT_TAU_S = 0.2",
         "PELVIS_LIFT_TAU_S = 0.0",
         "the ground adaptation lifts the pelvis at once, not by its lag",
+    ),
+    Mutation(
+        "touchdown_unconfirmed", "walker/control/touchdown.py",
+        "TOUCHDOWN_CONFIRM_PERIODS = 3",
+        "TOUCHDOWN_CONFIRM_PERIODS = 1",
+        "a touchdown is the first period over the F/T threshold, a jolt included",
     ),
     Mutation(
         "swing_orientation_as_stiff_as_support", "walker/control/ik.py",

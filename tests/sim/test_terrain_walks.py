@@ -268,3 +268,30 @@ def test_a_hidden_30_mm_step_up_needs_the_pelvis_lift_to_lag(lagged: bool) -> No
         episode_for(scenario, sim), lambda t: command_at(scenario, t), scenario.duration_s
     )
     assert end.reason.value == ("completed" if lagged else "fall"), end
+
+
+@pytest.mark.parametrize("confirmed", [True, False])
+def test_a_jolt_on_rough_ground_is_not_taken_for_a_touchdown(confirmed: bool) -> None:
+    """``rough_unknown`` at seed 2: 0.1 s after mid-swing a support sole rocks onto other
+    bumps, and the airborne foot's F/T sensor reads +68, +71, then -118 N. Confirmed
+    by a lasting load, that is no touchdown and the walk crosses the patch; taken at its
+    first period over the threshold, the sole freezes 67 mm above the ground and the
+    robot steps onto the air (it falls at 4.2 s)."""
+    from walker.control.episode import run_episode
+    from walker.control.touchdown import TouchdownDetector
+    from walker.frontends.run import episode_for, simulation_for
+    from walker.scenario import command_at
+
+    scenario = load_scenario(TERRAIN_DIR / "rough_unknown.toml")
+    (patch,) = scenario.terrain.features
+    terrain = Terrain((dataclasses.replace(patch, seed=2),))
+    scenario = with_overrides(scenario, terrain=terrain)
+    sim = simulation_for(scenario, RobotModel().with_terrain(terrain))
+    if not confirmed:
+        sim.touchdowns = TouchdownDetector(confirm_periods=1)
+        assert sim.ground is not None
+        sim.ground.detector = sim.touchdowns
+    end = run_episode(
+        episode_for(scenario, sim), lambda t: command_at(scenario, t), scenario.duration_s
+    )
+    assert end.reason.value == ("completed" if confirmed else "fall"), end

@@ -8,7 +8,14 @@ import pytest
 
 from walker.control.ground_adaptation import SEARCH_SPEED_M_S, GroundAdaptation
 from walker.control.records import SupportPhase
-from walker.control.touchdown import TOUCHDOWN_TOLERANCE_S, Timing, TouchdownDetector
+from walker.control.touchdown import (
+    TOUCHDOWN_CONFIRM_PERIODS,
+    TOUCHDOWN_FORCE_N,
+    TOUCHDOWN_IMPACT_N,
+    TOUCHDOWN_TOLERANCE_S,
+    Timing,
+    TouchdownDetector,
+)
 
 DT_S = 0.005
 WEIGHT_N = 550.0
@@ -58,6 +65,72 @@ def test_a_scuff_at_lift_off_is_not_a_touchdown() -> None:
     """Loaded again in the swing's first half (a sole dragging as it lifts): no event."""
     detector = TouchdownDetector()
     assert _walk(SWING[0] + 0.2, detector) == []
+
+
+def test_a_jolt_shorter_than_the_confirmation_is_not_a_touchdown() -> None:
+    """An airborne foot's F/T sensor reads its inertia when the body jolts (a support
+    sole rocking onto other bumps): two loaded periods in the swing's second half are
+    not a touchdown, and the real one, on time, still is not an event."""
+    detector = TouchdownDetector()
+    events = []
+    t = SWING[0]
+    while t < SWING[1] + 0.2:
+        jolt = SWING[0] + 0.45 <= t < SWING[0] + 0.45 + (TOUCHDOWN_CONFIRM_PERIODS - 1) * DT_S
+        loaded = jolt or t >= SWING[1] or t < SWING[0] + 0.02
+        forces = {"left": 70.0 if jolt else (WEIGHT_N if loaded else 0.0), "right": WEIGHT_N}
+        upcoming = {"left": SWING[1] if t <= SWING[1] else None, "right": None}
+        event = detector.update(t, _support(t), forces, upcoming)
+        if event is not None:
+            events.append(event)
+        t = round(t + DT_S, 9)
+    assert events == []
+    # One period longer and the jolt is an early touchdown, timed at its first period.
+    detector = TouchdownDetector(confirm_periods=TOUCHDOWN_CONFIRM_PERIODS - 1)
+    t, events = SWING[0], []
+    while t < SWING[1]:
+        jolt = SWING[0] + 0.45 <= t < SWING[0] + 0.45 + (TOUCHDOWN_CONFIRM_PERIODS - 1) * DT_S
+        forces = {"left": 70.0 if jolt else 0.0, "right": WEIGHT_N}
+        event = detector.update(t, _support(t), forces, {"left": SWING[1], "right": None})
+        if event is not None:
+            events.append(event)
+        t = round(t + DT_S, 9)
+    assert [e.timing for e in events] == [Timing.EARLY]
+    assert events[0].t_s == pytest.approx(SWING[0] + 0.45)
+
+
+@pytest.mark.parametrize(
+    ("forces_n", "confirmed_at"),
+    [
+        # A lasting load between the thresholds: after TOUCHDOWN_CONFIRM_PERIODS.
+        ([0.5 * (TOUCHDOWN_FORCE_N + TOUCHDOWN_IMPACT_N)] * 5, TOUCHDOWN_CONFIRM_PERIODS - 1),
+        # An impact, even one that bounces off after: at once.
+        ([WEIGHT_N, 48.0, -8.0, 6.0, 0.0], 0),
+        # A light last step: over the threshold once, then held above TOUCHDOWN_HOLD_N.
+        ([54.0, 24.0, 23.0, 21.0, 23.0], TOUCHDOWN_CONFIRM_PERIODS - 1),
+    ],
+)
+def test_a_touchdown_is_confirmed_by_a_lasting_load_or_an_impact(
+    forces_n: list[float], confirmed_at: int
+) -> None:
+    """Either way the touchdown is timed at the first period above TOUCHDOWN_FORCE_N."""
+    detector = TouchdownDetector()
+    t = SWING[0]
+    while t < SWING[1] - 0.1:
+        detector.update(
+            t, _support(t), {"left": 0.0, "right": WEIGHT_N}, {"left": SWING[1], "right": None}
+        )
+        t = round(t + DT_S, 9)
+    first, seen = t, []
+    for force in forces_n:
+        event = detector.update(
+            t, _support(t), {"left": force, "right": WEIGHT_N}, {"left": SWING[1], "right": None}
+        )
+        seen.append(event)
+        t = round(t + DT_S, 9)
+    assert [i for i, e in enumerate(seen) if e is not None] == [confirmed_at]
+    event = seen[confirmed_at]
+    assert event is not None and event.timing is Timing.EARLY
+    assert event.t_s == pytest.approx(first)
 
 
 def test_an_early_sole_stops_where_it_met_the_ground() -> None:

@@ -4,7 +4,11 @@ On ground the planner was not told of, a swing sole meets the ground before its
 planned touchdown (a hidden step up, a bump) or after it (a step down, a dip). The
 detector follows each foot through its swing: the foot is *airborne* once its F/T
 normal force falls below the contact threshold while the plan has it swinging, and it
-*touches down* at the first period its force rises above the threshold again. Then
+*touches down* once its force, having risen above the threshold, has stayed loaded
+(above :data:`TOUCHDOWN_HOLD_N`) for :data:`TOUCHDOWN_CONFIRM_PERIODS` periods in a
+row, or at once when it exceeds the impact force :data:`TOUCHDOWN_IMPACT_N` (a sole
+that lands early strikes with some 500 N, then may bounce off for a period or two);
+the touchdown's time is the first period above the threshold. Then
 
 .. math::
 
@@ -35,6 +39,19 @@ TOUCHDOWN_TOLERANCE_S = 0.03
 """A touchdown this close to the plan is on time (no event), s."""
 TOUCHDOWN_FORCE_N = 50.0
 """F/T normal force that counts as touchdown (and below which a swing foot is off), N."""
+TOUCHDOWN_HOLD_N = 10.0
+"""F/T normal force a sole that touched down keeps while it is confirmed, N. A last
+step that lands beside the other foot reads 54 N, then some 25 N for 60 ms."""
+TOUCHDOWN_CONFIRM_PERIODS = 3
+"""Control periods in a row the force must stay above :data:`TOUCHDOWN_HOLD_N`, from
+the first above :data:`TOUCHDOWN_FORCE_N`. A sole that lands stays loaded; a jolt does
+not. When a support sole rocks onto other bumps
+of rough ground, the airborne foot's F/T sensor reads its inertia as +70 N, +70 N,
+then -120 N (a 3 mm patch, 0.1 s after mid-swing, 67 mm above the ground): taken for
+a touchdown, the sole froze there and the robot stepped onto the air."""
+TOUCHDOWN_IMPACT_N = 200.0
+"""F/T normal force that is a touchdown in a single period, N: a sole landing 125 ms
+early on a hidden 15 mm step reads 536 N, then 48, 46 and -8 N as it bounces."""
 
 
 class Timing(enum.Enum):
@@ -79,13 +96,24 @@ class TouchdownDetector:
     Args:
         tolerance_s: Largest :math:`|\\Delta t|` that is on time, s.
         force_n: The F/T normal force of touchdown, N.
+        confirm_periods: Periods in a row the force must exceed ``force_n``.
+        impact_n: A force that is a touchdown in one period, N.
+        hold_n: The force a touchdown keeps while it is confirmed, N.
     """
 
     def __init__(
-        self, tolerance_s: float = TOUCHDOWN_TOLERANCE_S, force_n: float = TOUCHDOWN_FORCE_N
+        self,
+        tolerance_s: float = TOUCHDOWN_TOLERANCE_S,
+        force_n: float = TOUCHDOWN_FORCE_N,
+        confirm_periods: int = TOUCHDOWN_CONFIRM_PERIODS,
+        impact_n: float = TOUCHDOWN_IMPACT_N,
+        hold_n: float = TOUCHDOWN_HOLD_N,
     ) -> None:
         self.tolerance_s = tolerance_s
         self.force_n = force_n
+        self.confirm_periods = confirm_periods
+        self.impact_n = impact_n
+        self.hold_n = hold_n
         self.reset()
 
     def reset(self) -> None:
@@ -95,6 +123,9 @@ class TouchdownDetector:
         # ground after an early touchdown is not armed again for the same step.
         self._landed_s: dict[Side, float | None] = {"left": None, "right": None}
         self._swing_start_s: dict[Side, float | None] = {"left": None, "right": None}
+        # An armed foot's run of loaded periods: its first period and its length.
+        self._loaded_since_s: dict[Side, float] = {"left": 0.0, "right": 0.0}
+        self._loaded_periods: dict[Side, int] = {"left": 0, "right": 0}
         self.early = 0
         self.late = 0
 
@@ -143,12 +174,24 @@ class TouchdownDetector:
                     and t_s - start >= 0.5 * (t_next - start)
                 ):
                     self._planned_s[side] = t_next
+                    self._loaded_periods[side] = 0
                 continue
-            if not loaded:
+            if self._loaded_periods[side] == 0:
+                if not loaded:
+                    continue
+                self._loaded_since_s[side] = t_s
+            elif ft_normal_force_n[side] <= self.hold_n:
+                self._loaded_periods[side] = 0  # off the ground again: it was a jolt
                 continue
+            self._loaded_periods[side] += 1
+            impact = ft_normal_force_n[side] > self.impact_n
+            if self._loaded_periods[side] < self.confirm_periods and not impact:
+                continue
+            self._loaded_periods[side] = 0
             self._planned_s[side] = None
             self._landed_s[side] = planned
-            dt = t_s - planned
+            t_touchdown = self._loaded_since_s[side]
+            dt = t_touchdown - planned
             if abs(dt) <= self.tolerance_s:
                 continue
             timing = Timing.EARLY if dt < 0 else Timing.LATE
@@ -156,5 +199,5 @@ class TouchdownDetector:
                 self.early += 1
             else:
                 self.late += 1
-            return Touchdown(side, timing, t_s, planned)
+            return Touchdown(side, timing, t_touchdown, planned)
         return None
