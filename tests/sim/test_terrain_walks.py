@@ -247,27 +247,38 @@ def test_stairs_of_014_m_need_the_correction_on_the_lifted_horizon(correction: b
         assert end.reason.value == "fall", end
 
 
+def _walk_hidden(name: str, change: dict[str, Any], configure: Any = None) -> str:
+    """Run ``scenarios/terrain/<name>.toml`` closed loop with its one feature's fields
+    ``change``d, after ``configure(sim)`` if given: how the walk ended."""
+    from walker.control.episode import run_episode
+    from walker.frontends.run import episode_for, simulation_for
+    from walker.scenario import command_at
+
+    scenario = load_scenario(TERRAIN_DIR / f"{name}.toml")
+    (feature,) = scenario.terrain.features
+    terrain = Terrain((dataclasses.replace(feature, **change),))
+    scenario = with_overrides(scenario, terrain=terrain)
+    sim = simulation_for(scenario, RobotModel().with_terrain(terrain))
+    if configure is not None:
+        configure(sim)
+    end = run_episode(
+        episode_for(scenario, sim), lambda t: command_at(scenario, t), scenario.duration_s
+    )
+    return str(end.reason.value)
+
+
 @pytest.mark.parametrize("lagged", [True, False])
 def test_a_hidden_30_mm_step_up_needs_the_pelvis_lift_to_lag(lagged: bool) -> None:
     """``step_unknown`` onto a 30 mm platform: with the pelvis following the ground found
     by its 0.2 s lag the walk climbs it; lifted at once (the weights' ramp alone), the
     trailing leg overstretches while its sole still stands on the floor, and it falls."""
-    from walker.control.episode import run_episode
     from walker.control.ground_adaptation import PelvisLift
-    from walker.frontends.run import episode_for, simulation_for
-    from walker.scenario import command_at
 
-    scenario = load_scenario(TERRAIN_DIR / "step_unknown.toml")
-    (step,) = scenario.terrain.features
-    terrain = Terrain((dataclasses.replace(step, rise_m=0.03),))
-    scenario = with_overrides(scenario, terrain=terrain)
-    sim = simulation_for(scenario, RobotModel().with_terrain(terrain))
-    if not lagged:
+    def at_once(sim: Any) -> None:
         sim.pelvis_lift = {ahead: PelvisLift(sim.walk.dt_s, tau_s=0.0) for ahead in (False, True)}
-    end = run_episode(
-        episode_for(scenario, sim), lambda t: command_at(scenario, t), scenario.duration_s
-    )
-    assert end.reason.value == ("completed" if lagged else "fall"), end
+
+    end = _walk_hidden("step_unknown", {"rise_m": 0.03}, None if lagged else at_once)
+    assert end == ("completed" if lagged else "fall")
 
 
 @pytest.mark.parametrize("confirmed", [True, False])
@@ -277,21 +288,12 @@ def test_a_jolt_on_rough_ground_is_not_taken_for_a_touchdown(confirmed: bool) ->
     by a lasting load, that is no touchdown and the walk crosses the patch; taken at its
     first period over the threshold, the sole freezes 67 mm above the ground and the
     robot steps onto the air (it falls at 4.2 s)."""
-    from walker.control.episode import run_episode
     from walker.control.touchdown import TouchdownDetector
-    from walker.frontends.run import episode_for, simulation_for
-    from walker.scenario import command_at
 
-    scenario = load_scenario(TERRAIN_DIR / "rough_unknown.toml")
-    (patch,) = scenario.terrain.features
-    terrain = Terrain((dataclasses.replace(patch, seed=2),))
-    scenario = with_overrides(scenario, terrain=terrain)
-    sim = simulation_for(scenario, RobotModel().with_terrain(terrain))
-    if not confirmed:
+    def unconfirmed(sim: Any) -> None:
         sim.touchdowns = TouchdownDetector(confirm_periods=1)
         assert sim.ground is not None
         sim.ground.detector = sim.touchdowns
-    end = run_episode(
-        episode_for(scenario, sim), lambda t: command_at(scenario, t), scenario.duration_s
-    )
-    assert end.reason.value == ("completed" if confirmed else "fall"), end
+
+    end = _walk_hidden("rough_unknown", {"seed": 2}, None if confirmed else unconfirmed)
+    assert end == ("completed" if confirmed else "fall")
