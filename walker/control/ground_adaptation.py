@@ -114,7 +114,7 @@ class GroundAdaptation:
             offset -= planned_height_m
         return offset
 
-    def pelvis_offset_m(self, weights: Mapping[Side, float]) -> float:
+    def pelvis_offset_m(self, weights: Mapping[str, float]) -> float:
         """The support-weighted mean ground error, :math:`\\sum_s w_s e_s`, m."""
         e = self.ground_error_m
         if e["left"] == 0.0 and e["right"] == 0.0:

@@ -369,14 +369,14 @@ class WalkingSimulation:
         k = pattern.index(t)
         support = support_phase(pattern, k)
         touchdown = self._detect_touchdown(t, support, sensed)
+        # The load shares now and at the targets the servos are sent, once a period.
+        weights = support_weights(pattern, k)
+        weights_ahead = support_weights(pattern, k + self.loop.reference_lead_samples)
         if self.ground is not None:
             z_soles = dict(zip(SIDES, self._sole_heights[-1], strict=True))  # read just now
             self.ground.update(t, self.walk.dt_s, support, touchdown, z_soles)
-            lead = self.loop.reference_lead_samples
-            for ahead, kk in ((False, k), (True, k + lead)):
-                w = support_weights(pattern, kk)
-                target = self.ground.pelvis_offset_m({"left": w["left"], "right": w["right"]})
-                self.pelvis_lift[ahead].update(target)
+            for ahead, w in ((False, weights), (True, weights_ahead)):
+                self.pelvis_lift[ahead].update(self.ground.pelvis_offset_m(w))
         com_ref = self._com_ref_now if self._com_ref_now is not None else sensed.p_world_com
         dcm_error = dcm_error_xy(
             sensed.p_world_com, sensed.v_world_com, com_ref, self._com_ref_vel, self.walk.omega
@@ -389,7 +389,7 @@ class WalkingSimulation:
             )
         now = self._adjusted(body_targets(pattern, k, self.multibody, self._height_offset(t)), t)
         now = self._on_ground(now, k)
-        out = self._stabilize(t, k, now.soles, support, sensed, com_ref, dcm_error)
+        out = self._stabilize(t, k, now.soles, support, weights, sensed, com_ref, dcm_error)
         zmp_command = out.zmp_command if out is not None else pattern.zmp_planned[k].copy()
         ik_error_m, q_ref = self._solve_ik(k, out)
         if self._com_ref_now is None:
@@ -405,7 +405,7 @@ class WalkingSimulation:
         )  # fmt: skip
         if touchdown is not None:
             record = replace(record, touchdown=touchdown)
-        self._actuate(k, q_ref)
+        self._actuate(q_ref, weights_ahead)
         return record
 
     def _measure(self) -> _Sensed:
@@ -539,6 +539,7 @@ class WalkingSimulation:
         k: int,
         soles: dict[str, np.ndarray],
         support: SupportPhase,
+        weights: dict[str, float],
         sensed: _Sensed,
         com_ref: np.ndarray,
         dcm_error: np.ndarray,
@@ -569,7 +570,6 @@ class WalkingSimulation:
             )
             for side in SIDES
         }
-        weights = support_weights(self.planner.pattern, k)
         desired = {side: weights[side] * self.weight_n for side in SIDES}
         out = self.stabilizer.update(
             StabilizerInput(
@@ -626,8 +626,9 @@ class WalkingSimulation:
                 q_ref[self.ankle_roll_index[side]] += out.ankle_offsets[side][1]
         return ik.error_m, q_ref
 
-    def _actuate(self, k: int, q_ref: np.ndarray) -> None:
-        """Stage 5: servo targets (velocity lead, torque feedforward), then the physics.
+    def _actuate(self, q_ref: np.ndarray, weights_ahead: dict[str, float]) -> None:
+        """Stage 5: servo targets (velocity lead, torque feedforward, its load shares
+        ``weights_ahead`` those of the targets sent), then the physics.
 
         The reference velocity and acceleration difference the last three IK
         configurations; the previous period's velocity is kept rather than differenced
@@ -649,9 +650,6 @@ class WalkingSimulation:
         self._qvel_prev = qvel_ref
         servo_target = q_ref + self.velocity_lead_s * qvel_ref[legs.joint_dof]
         if self.feedforward is not None:
-            weights_ahead = support_weights(
-                self.planner.pattern, k + self.loop.reference_lead_samples
-            )
             tau_ff = self.feedforward.torques(qpos_ref, qvel_ref, qacc_ref, weights_ahead)
             servo_target += self.feedforward.servo_offset(tau_ff)
         self.data.ctrl[robot.actuator] = servo_target

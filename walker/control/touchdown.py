@@ -45,10 +45,10 @@ step that lands beside the other foot reads 54 N, then some 25 N for 60 ms."""
 TOUCHDOWN_CONFIRM_PERIODS = 3
 """Control periods in a row the force must stay above :data:`TOUCHDOWN_HOLD_N`, from
 the first above :data:`TOUCHDOWN_FORCE_N`. A sole that lands stays loaded; a jolt does
-not. When a support sole rocks onto other bumps
-of rough ground, the airborne foot's F/T sensor reads its inertia as +70 N, +70 N,
-then -120 N (a 3 mm patch, 0.1 s after mid-swing, 67 mm above the ground): taken for
-a touchdown, the sole froze there and the robot stepped onto the air."""
+not. When a support sole rocks onto other bumps of rough ground, the airborne foot's
+F/T sensor reads its inertia as +70 N, +70 N, then -120 N (a 3 mm patch, 0.1 s after
+mid-swing, 67 mm above the ground): taken for a touchdown, the sole froze there and
+the robot stepped onto the air."""
 TOUCHDOWN_IMPACT_N = 200.0
 """F/T normal force that is a touchdown in a single period, N: a sole landing 125 ms
 early on a hidden 15 mm step reads 536 N, then 48, 46 and -8 N as it bounces."""
@@ -96,7 +96,8 @@ class TouchdownDetector:
     Args:
         tolerance_s: Largest :math:`|\\Delta t|` that is on time, s.
         force_n: The F/T normal force of touchdown, N.
-        confirm_periods: Periods in a row the force must exceed ``force_n``.
+        confirm_periods: Periods in a row a touchdown's force must stay above
+            ``hold_n``, from the first above ``force_n``.
         impact_n: A force that is a touchdown in one period, N.
         hold_n: The force a touchdown keeps while it is confirmed, N.
     """
@@ -174,7 +175,6 @@ class TouchdownDetector:
                     and t_s - start >= 0.5 * (t_next - start)
                 ):
                     self._planned_s[side] = t_next
-                    self._loaded_periods[side] = 0
                 continue
             if self._loaded_periods[side] == 0:
                 if not loaded:
