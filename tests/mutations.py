@@ -50,6 +50,7 @@ SELECTION = (
     "tests/sim/test_terrain_walks.py::test_known_stairs_are_climbed_and_descended_tread_by_tread",
     "tests/sim/test_terrain_walks.py::test_a_hidden_30_mm_step_up_needs_the_pelvis_lift_to_lag",
     "tests/sim/test_terrain_walks.py::test_a_jolt_on_rough_ground_is_not_taken_for_a_touchdown",
+    "tests/sim/test_terrain_walks.py::test_the_stance_refines_the_height_of_a_hidden_step",
 )
 
 
@@ -230,6 +231,12 @@ MUTATIONS = (
         "TOUCHDOWN_CONFIRM_PERIODS = 3",
         "TOUCHDOWN_CONFIRM_PERIODS = 1",
         "a touchdown is the first period over the F/T threshold, a jolt included",
+    ),
+    Mutation(
+        "ground_unrefined", "walker/control/ground_adaptation.py",
+        "def __init__(self, detector: TouchdownDetector, refine: bool = True) -> None:",
+        "def __init__(self, detector: TouchdownDetector, refine: bool = False) -> None:",
+        "a hidden ground keeps the height its touchdown read, a millimetre low",
     ),
     Mutation(
         "swing_orientation_as_stiff_as_support", "walker/control/ik.py",

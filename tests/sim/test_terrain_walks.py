@@ -297,3 +297,45 @@ def test_a_jolt_on_rough_ground_is_not_taken_for_a_touchdown(confirmed: bool) ->
 
     end = _walk_hidden("rough_unknown", {"seed": 2}, None if confirmed else unconfirmed)
     assert end == ("completed" if confirmed else "fall")
+
+
+@pytest.mark.parametrize("refined", [True, False])
+def test_the_stance_refines_the_height_of_a_hidden_step(refined: bool) -> None:
+    """``step_unknown``'s 20 mm platform: each sole's touchdown reads it 0.4-1.1 mm low,
+    still settling into the contact. Refined by the stances on it, both ground errors
+    end within 0.3 mm of 20 mm, and the four steps walked on the platform (6.4-11.2 s)
+    measure a ZMP error at most 16 mm RMS (13 mm here); kept at the touchdown's height,
+    one sole lands a millimetre into the platform every other step, and the error is
+    higher by a third or more (22 mm)."""
+    from walker.control.episode import run_episode
+    from walker.control.ground_adaptation import GroundAdaptation
+    from walker.frontends.run import episode_for, simulation_for
+    from walker.scenario import command_at
+
+    scenario = load_scenario(TERRAIN_DIR / "step_unknown.toml")
+    sim = simulation_for(scenario, RobotModel().with_terrain(scenario.terrain))
+    sim.ground = GroundAdaptation(sim.touchdowns, refine=refined)
+    squared: list[float] = []
+    errors: dict[str, float] = {}
+
+    class Platform:
+        def command(self, *args: Any) -> None: ...
+        def push(self, *args: Any) -> None: ...
+        def end(self, *args: Any) -> None: ...
+        def period(self, record: Any) -> None:
+            zmp = record.measurement.zmp_contact
+            if 6.4 <= record.t_s < 11.2 and zmp is not None:
+                squared.append(float(np.sum((zmp - record.zmp_planned_xy) ** 2)))
+            if abs(record.t_s - 10.0) < 1e-6:
+                errors.update(sim.ground.ground_error_m)
+
+    episode = episode_for(scenario, sim)
+    episode.recorders.append(Platform())
+    end = run_episode(episode, lambda t: command_at(scenario, t), scenario.duration_s)
+    assert end.reason.value == "completed"
+    rms_mm = 1e3 * math.sqrt(sum(squared) / len(squared))
+    bias_mm = max(abs(e - 0.02) for e in errors.values()) * 1e3
+    if refined:
+        assert bias_mm < 0.3 and rms_mm < 16.0
+    else:
+        assert bias_mm > 0.8 and rms_mm > 18.0

@@ -206,3 +206,57 @@ def test_the_pelvis_lift_follows_its_target_with_a_first_order_lag() -> None:
     assert values[n_tau - 1] == pytest.approx(0.03 * (1.0 - math.exp(-1.0)), rel=0.02)
     lift.reset()
     assert lift.lift_m == 0.0
+
+
+EARLY_LANDINGS = {("left", 1.5): 1.35}
+"""(side, planned touchdown): when the foot lands instead; the left meets a hidden step
+0.15 s early."""
+
+
+def _gait(detector: TouchdownDetector, ground: GroundAdaptation, timeline):
+    """Run phases ``(t_end, support, {airborne side: planned touchdown}, sole heights)``,
+    yielding each period's time. A swinging foot is unloaded from 20 ms into its phase
+    until it lands (:data:`EARLY_LANDINGS`, else its planned touchdown); the sole heights
+    ``(left, right)`` apply while loaded."""
+    t, start = 0.0, 0.0
+    for t_end, support, planned, heights in timeline:
+        while t < t_end - 1e-9:
+            forces, z, upcoming = {}, {}, {}
+            for i, side in enumerate(("left", "right")):
+                td = planned.get(side)
+                lands = min(td, EARLY_LANDINGS.get((side, td), td)) if td is not None else None
+                airborne = lands is not None and start + 0.02 <= t < lands
+                forces[side] = 0.0 if airborne else WEIGHT_N
+                z[side] = 0.05 if airborne else heights[i]
+                upcoming[side] = td if td is not None and t <= td else None
+            event = detector.update(t, support, forces, upcoming)
+            ground.update(t, DT_S, support, event, z)
+            yield t
+            t = round(t + DT_S, 9)
+        start = t_end
+
+
+def test_the_stance_refines_the_ground_the_touchdown_measured() -> None:
+    """The left sole meets a hidden 20 mm step 0.15 s early and reads 18.9 mm, still
+    settling; standing on it, loaded, it reads 19.1 mm, and loaded on the plan's ground
+    it read -0.9 mm: the ground is 20.0 mm up. The error approaches that in its next
+    swing, without a jump; the right foot, always on the plan's ground, stays at 0."""
+    detector = TouchdownDetector()
+    ground = GroundAdaptation(detector)
+    timeline = [
+        (0.7, SupportPhase.LEFT, {"right": 0.7}, (-0.0009, -0.0005)),
+        (0.8, SupportPhase.DOUBLE, {}, (-0.0005, -0.0005)),
+        (1.5, SupportPhase.RIGHT, {"left": 1.5}, (0.0189, -0.0009)),
+        (1.6, SupportPhase.DOUBLE, {}, (0.0189, -0.0005)),
+        (2.3, SupportPhase.LEFT, {"right": 2.3}, (0.0191, -0.0005)),
+        (2.4, SupportPhase.DOUBLE, {}, (0.0191, -0.0005)),
+        (3.1, SupportPhase.RIGHT, {"left": 3.1}, (0.0191, -0.0009)),
+    ]
+    seen = {round(t, 3): ground.ground_error_m["left"] for t in _gait(detector, ground, timeline)}
+    assert detector.early == 1 and detector.late == 0
+    assert seen[2.3] == pytest.approx(0.0189)  # standing on it: the touchdown's height
+    lift_off = min(t for t in seen if t > 2.4 and seen[t] != seen[2.3])
+    steps = [seen[round(lift_off + k * DT_S, 3)] for k in range(3)]
+    assert 0.0189 < steps[0] < steps[1] < steps[2] < 0.0189 + 0.0005  # no jump
+    assert seen[3.0] == pytest.approx(0.0200, abs=1e-5)
+    assert ground.ground_error_m["right"] == 0.0

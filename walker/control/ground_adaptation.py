@@ -22,6 +22,18 @@ loop adapts the sole targets at each touchdown off the plan
   (the loop's :class:`PelvisLift`), so the legs keep their planned length over the
   ground they stand on without the trailing leg overstretching.
 
+The touchdown's height is taken while the sole is still settling into the compliant
+contact: on a hidden 20 mm step the HRP-2L's soles read 18.9 and 19.0 mm, 1 mm under the
+surface, so every later landing on that ground pressed the sole 1 mm into it before its
+planned touchdown (and the double support after it measured 60 mm of ZMP error, three
+times that of the other foot's). The **stance refines it**: a loaded sole stands lower
+than the ground by its sink, and that sink is learnt where the ground is the plan's,
+from the mean sole height over each single support before the first touchdown off the
+plan (:math:`\\bar z_0`, about -0.9 mm on the HRP-2L). After one, the mean sole height
+of every single support on off-plan ground gives :math:`e_s = \\bar z_s - \\bar z_0`,
+which the ground error approaches while that foot swings next (time constant
+:data:`REFINE_TAU_S`; a step in the sole target would jolt the F/T touchdown detector).
+
 With every touchdown on time (flat ground) all offsets stay exactly zero: the targets
 are the plan's, bit for bit. The plan's ground is z = 0 (terrain the planner is told
 of is not adapted to here).
@@ -41,6 +53,9 @@ SEARCH_DEPTH_M = 0.06
 """Deepest a sole searches below its planned ground, m."""
 GROUND_ERROR_MAX_M = 0.12
 """Bound of the ground error e_s, m."""
+REFINE_TAU_S = 0.05
+"""Time constant with which a swinging sole's ground error approaches the height its
+last single support measured (:meth:`GroundAdaptation.update`), s."""
 PELVIS_LIFT_TAU_S = 0.2
 """Time constant with which the pelvis follows :meth:`GroundAdaptation.pelvis_offset_m`,
 s. Followed at once, the lift reaches the ground found under the leading sole while the
@@ -54,10 +69,13 @@ class GroundAdaptation:
     Args:
         detector: The loop's touchdown detector (its airborne feet and their planned
             touchdowns).
+        refine: Refine each ground error from the stances on it (the module's
+            docstring); ``False`` keeps the touchdown's height.
     """
 
-    def __init__(self, detector: TouchdownDetector) -> None:
+    def __init__(self, detector: TouchdownDetector, refine: bool = True) -> None:
         self.detector = detector
+        self.refine = refine
         self.reset()
 
     def reset(self) -> None:
@@ -65,6 +83,12 @@ class GroundAdaptation:
         self.ground_error_m: dict[Side, float] = {"left": 0.0, "right": 0.0}
         self._search_m: dict[Side, float] = {"left": 0.0, "right": 0.0}
         self._landed_early: dict[Side, bool] = {"left": False, "right": False}
+        # Mean sole height of the single support under way, and of those on the plan's
+        # ground (the loaded sole's sink), as sums and counts.
+        self._stance: dict[Side, list[float]] = {"left": [0.0, 0.0], "right": [0.0, 0.0]}
+        self._sink = [0.0, 0.0]
+        self._off_plan = False
+        self._refined: dict[Side, float | None] = {"left": None, "right": None}
 
     def update(
         self,
@@ -85,6 +109,8 @@ class GroundAdaptation:
         """
         for side in ("left", "right"):
             planned = self.detector.planned_touchdown_s(side)
+            if self.refine:
+                self._refine(side, planned is not None, support, float(z_world_sole_m[side]), dt_s)
             if planned is not None:  # airborne in a swing
                 self._landed_early[side] = False
                 if t_s > planned + self.detector.tolerance_s:
@@ -94,10 +120,35 @@ class GroundAdaptation:
         if touchdown is None:
             return
         side = touchdown.side
+        self._off_plan = True
+        self._refined[side] = None
         e = min(max(float(z_world_sole_m[side]), -GROUND_ERROR_MAX_M), GROUND_ERROR_MAX_M)
         self.ground_error_m[side] = e
         self._search_m[side] = 0.0
         self._landed_early[side] = touchdown.timing is Timing.EARLY and not support.supports(side)
+
+    def _refine(
+        self, side: Side, airborne: bool, support: SupportPhase, z_sole_m: float, dt_s: float
+    ) -> None:
+        """The stance's refinement of ``side``'s ground error (the module's docstring)."""
+        stance = self._stance[side]
+        if not airborne and support is not SupportPhase.DOUBLE and support.supports(side):
+            stance[0] += z_sole_m
+            stance[1] += 1.0
+        elif airborne and stance[1] > 0.0:  # lift-off: the single support is over
+            mean = stance[0] / stance[1]
+            stance[:] = [0.0, 0.0]
+            if not self._off_plan:
+                self._sink[0] += mean
+                self._sink[1] += 1.0
+            elif self.ground_error_m[side] != 0.0 and self._sink[1] > 0.0:
+                e = mean - self._sink[0] / self._sink[1]
+                self._refined[side] = min(max(e, -GROUND_ERROR_MAX_M), GROUND_ERROR_MAX_M)
+        target = self._refined[side]
+        if airborne and target is not None:
+            self.ground_error_m[side] += (target - self.ground_error_m[side]) * (
+                dt_s / (REFINE_TAU_S + dt_s)
+            )
 
     def sole_offset_m(self, side: Side, planned_height_m: float, supporting: bool) -> float:
         """What to add to the planned sole height now.
