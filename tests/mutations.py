@@ -51,6 +51,7 @@ SELECTION = (
     "tests/sim/test_terrain_walks.py::test_a_hidden_30_mm_step_up_needs_the_pelvis_lift_to_lag",
     "tests/sim/test_terrain_walks.py::test_a_jolt_on_rough_ground_is_not_taken_for_a_touchdown",
     "tests/sim/test_terrain_walks.py::test_the_stance_refines_the_height_of_a_hidden_step",
+    "tests/sim/test_push_sweep.py::test_a_push_raises_the_dcm_gain",
 )
 
 
@@ -70,8 +71,8 @@ SIM = "walker/control/simulation.py"
 MUTATIONS = (
     Mutation(
         "dcm_feedback_sign", STAB,
-        "p_cmd = zmp_planned + g.dcm_gain * dcm_error",
-        "p_cmd = zmp_planned - g.dcm_gain * dcm_error",
+        "p_cmd = zmp_planned + k * dcm_error",
+        "p_cmd = zmp_planned - k * dcm_error",
         "DCM feedback pushes the ZMP command away from the DCM error",
     ),
     Mutation(
@@ -231,6 +232,12 @@ MUTATIONS = (
         "TOUCHDOWN_CONFIRM_PERIODS = 3",
         "TOUCHDOWN_CONFIRM_PERIODS = 1",
         "a touchdown is the first period over the F/T threshold, a jolt included",
+    ),
+    Mutation(
+        "dcm_gain_not_raised_by_a_push", "walker/control/stabilizer.py",
+        "    dcm_gain_pushed: float = 2.0",
+        "    dcm_gain_pushed: float = 1.2",
+        "the DCM gain stays at its tracking value under a push",
     ),
     Mutation(
         "ground_unrefined", "walker/control/ground_adaptation.py",

@@ -12,3 +12,17 @@ pytestmark = pytest.mark.sim
 def test_small_push_is_survived_and_huge_push_topples(robot) -> None:
     assert survives(robot, "lateral_walking-y", True, 6.0)
     assert not survives(robot, "lateral_walking-y", True, 120.0)
+
+
+@pytest.mark.parametrize("raised", [True, False])
+@pytest.mark.parametrize(
+    ("case", "impulse_ns"), [("lateral_walking-y", 52.0), ("forward_walking", 32.0)]
+)
+def test_a_push_raises_the_dcm_gain(robot, raised: bool, case: str, impulse_ns: float) -> None:
+    """The push table's walk: with k_xi rising from 1.2 within the ankles' reach to 2.0
+    at twice it (the default) a 52 N s push towards the swing foot and a 32 N s one
+    forward are survived; held at 1.2, the gain that tracks the plan best, both fall."""
+    from walker.control.stabilizer import StabilizerGains
+
+    gains = StabilizerGains(dcm_gain_pushed=2.0 if raised else 1.2)
+    assert survives(robot, case, True, impulse_ns, gains) is raised

@@ -101,7 +101,7 @@ def test_valid_scenario_values() -> None:
     assert push.force_n == (0.0, 80.0, 0.0)
     assert all(isinstance(f, float) for f in push.force_n)
     assert push.impulse_ns == pytest.approx(8.0)
-    assert scenario.stabilizer.enabled and scenario.stabilizer.dcm_gain == 2.0
+    assert scenario.stabilizer.enabled and scenario.stabilizer.dcm_gain == 1.2
 
 
 def test_minimal_scenario_defaults() -> None:

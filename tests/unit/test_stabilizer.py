@@ -274,3 +274,21 @@ def test_cached_projection_is_project_into_polygon() -> None:
             point = rng.uniform(-0.4, 0.4, 2)
             expected = project_into_polygon(point, polygon, MARGIN_M)
             np.testing.assert_array_equal(project(point, polygon, MARGIN_M), expected)
+
+
+def test_the_dcm_gain_rises_beyond_the_ankle_reach_to_the_pushed_gain() -> None:
+    gains = StabilizerGains(dcm_gain=1.2, dcm_gain_pushed=2.0, ankle_reach_m=0.025)
+    assert gains.dcm_gain_at(0.0) == gains.dcm_gain_at(0.025) == 1.2
+    assert gains.dcm_gain_at(0.0375) == pytest.approx(1.6)
+    assert gains.dcm_gain_at(0.05) == gains.dcm_gain_at(1.0) == 2.0
+    # A pushed gain below the tracking gain leaves the gain constant.
+    assert StabilizerGains(dcm_gain=2.5).dcm_gain_at(1.0) == 2.5
+
+
+def test_a_pushed_dcm_error_gets_the_pushed_gain() -> None:
+    gains = StabilizerGains(ankle_damping=False, force_difference=False)
+    stabilizer = Stabilizer(gains, OMEGA)
+    polygon = np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]])
+    for error, gain in ((0.01, 1.2), (0.1, 2.0)):
+        out = stabilizer.update(DT_S, np.zeros(2), np.array([error, 0.0]), polygon, {}, None)
+        assert out.zmp_command[0] == pytest.approx(gain * error)

@@ -78,7 +78,9 @@ class StabilizerGains:
         kind_params: The parameters of a ``kind`` other than ``"walker"``: its
             ``[stabilizer.<kind>]`` table read into its factory's ``Params``, or
             ``None``.
-        dcm_gain: k_xi (> 1).
+        dcm_gain: k_xi (> 1) while the DCM error is within ``ankle_reach_m``.
+        dcm_gain_pushed: k_xi once the error is twice ``ankle_reach_m`` (a push), linear
+            in between (:meth:`dcm_gain_at`); below ``dcm_gain`` it is ``dcm_gain``.
         ankle_damping: Enable the ankle damping control.
         step_adjustment: Enable capture-point step adjustment.
         damping_nms: D, ankle damping in N m s/rad.
@@ -108,11 +110,12 @@ class StabilizerGains:
     kind: str = "walker"
     push_recovery: str = "walker"
     kind_params: Any = None
-    dcm_gain: float = 2.0
+    dcm_gain: float = 1.2
+    dcm_gain_pushed: float = 2.0
     ankle_damping: bool = True
     step_adjustment: bool = True
-    damping_nms: float = 800.0
-    return_time_s: float = 0.2
+    damping_nms: float = 100.0
+    return_time_s: float = 0.02
     max_ankle_offset_rad: float = math.radians(6.0)
     polygon_margin_m: float = 0.02
     ankle_reach_m: float = 0.025
@@ -134,6 +137,7 @@ class StabilizerGains:
                 raise FieldError(key, str(err)) from None
         # The DCM error decays only for k_xi > 1; beyond 10 the command saturates.
         check_range("dcm_gain", self.dcm_gain, 1.0, 10.0, low_open=True)
+        check_range("dcm_gain_pushed", self.dcm_gain_pushed, 1.0, 10.0, low_open=True)
         for name in (
             "damping_nms", "return_time_s", "max_ankle_offset_rad", "ankle_reach_m",
             "force_damping_ns_m", "force_return_time_s", "min_time_to_touchdown_s",
@@ -142,6 +146,14 @@ class StabilizerGains:
             check_range(name, getattr(self, name), 0.0, low_open=True)
         for name in ("polygon_margin_m", "max_step_offset_m", "max_height_offset_m"):
             check_range(name, getattr(self, name), 0.0)
+
+    def dcm_gain_at(self, error_m: float) -> float:
+        """k_xi for a DCM error of ``error_m``: ``dcm_gain`` within the ankles' reach r,
+        rising linearly to ``dcm_gain_pushed`` at 2r. Tracking the plan wants a low
+        gain (the ZMP command stays near the plan), a push a high one."""
+        low, high = self.dcm_gain, max(self.dcm_gain_pushed, self.dcm_gain)
+        r = self.ankle_reach_m
+        return low + (high - low) * min(max((error_m - r) / r, 0.0), 1.0)
 
 
 class _PolygonProjection:
@@ -217,7 +229,8 @@ class Stabilizer:
             The ZMP command and the ankle offsets to add to the references.
         """
         g = self.gains
-        p_cmd = zmp_planned + g.dcm_gain * dcm_error
+        k = g.dcm_gain_at(math.hypot(float(dcm_error[0]), float(dcm_error[1])))
+        p_cmd = zmp_planned + k * dcm_error
         p_cmd = self._project(p_cmd, polygon, g.polygon_margin_m)
         # Per-foot arithmetic on plain floats (numpy costs ~1 us per op on 2-vectors);
         # each line is the same IEEE operation as its vector form.

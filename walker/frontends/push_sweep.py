@@ -59,10 +59,19 @@ class SweepResult:
     survived_ns: tuple[float, ...]
 
 
-def survives(robot: RobotModel, case: str, stabilizer: bool, impulse_ns: float) -> bool:
-    """Whether the robot is still up ``RECOVERY_S`` after one push of ``impulse_ns``."""
+def survives(
+    robot: RobotModel,
+    case: str,
+    stabilizer: bool,
+    impulse_ns: float,
+    gains: StabilizerGains | None = None,
+) -> bool:
+    """Whether the robot is still up ``RECOVERY_S`` after one push of ``impulse_ns``
+    (closed loop with ``gains``, default walker's)."""
     axis, sign, walking = CASES[case]
-    sim = WalkingSimulation(robot, WalkConfig(max_steps=12), StabilizerGains(enabled=stabilizer))
+    if gains is None or not stabilizer:
+        gains = StabilizerGains(enabled=stabilizer)
+    sim = WalkingSimulation(robot, WalkConfig(max_steps=12), gains)
     command = WalkParameters(0.15, sim.limits.stance_width_m, 0.0) if walking else None
     t_push = WALK_PUSH_T_S if walking else STAND_PUSH_T_S
     force = [0.0, 0.0, 0.0]
