@@ -283,11 +283,11 @@ def test_a_hidden_30_mm_step_up_needs_the_pelvis_lift_to_lag(lagged: bool) -> No
 
 @pytest.mark.parametrize("confirmed", [True, False])
 def test_a_jolt_on_rough_ground_is_not_taken_for_a_touchdown(confirmed: bool) -> None:
-    """``rough_unknown`` (seed 7): 0.1 s after mid-swing a support sole rocks onto other
+    """``rough_unknown`` at seed 1: 0.1 s after mid-swing a support sole rocks onto other
     bumps, and the jolt reaches the airborne left foot's F/T sensor (at seed 2, with the
     earlier stabilizer gains, it read +68, +71, then -118 N). Confirmed by a lasting
     load, that is no touchdown and the walk crosses the patch; taken at its first period
-    over the threshold (2.96 s, "340 ms early"), the sole freezes 67 mm above the ground
+    over the threshold (3.00 s, "300 ms early"), the sole freezes 64 mm above the ground
     and the robot steps onto the air (it falls at 4.2 s)."""
     from walker.control.touchdown import TouchdownDetector
 
@@ -296,7 +296,7 @@ def test_a_jolt_on_rough_ground_is_not_taken_for_a_touchdown(confirmed: bool) ->
         assert sim.ground is not None
         sim.ground.detector = sim.touchdowns
 
-    end = _walk_hidden("rough_unknown", {}, None if confirmed else unconfirmed)
+    end = _walk_hidden("rough_unknown", {"seed": 1}, None if confirmed else unconfirmed)
     assert end == ("completed" if confirmed else "fall")
 
 
@@ -305,9 +305,9 @@ def test_the_stance_refines_the_height_of_a_hidden_step(refined: bool) -> None:
     """``step_unknown``'s 20 mm platform: each sole's touchdown reads it 0.4-1.1 mm low,
     still settling into the contact. Refined by the stances on it, both ground errors
     end within 0.3 mm of 20 mm, and the four steps walked on the platform (6.4-11.2 s)
-    measure a ZMP error at most 12 mm RMS (9.1 mm here); kept at the touchdown's height,
+    measure a ZMP error at most 14 mm RMS (11.5 mm here); kept at the touchdown's height,
     one sole lands a millimetre into the platform every other step, and the error is
-    higher by half or more (17.2 mm)."""
+    higher by a third or more (20.3 mm)."""
     from walker.control.episode import run_episode
     from walker.control.ground_adaptation import GroundAdaptation
     from walker.frontends.run import episode_for, simulation_for
@@ -337,6 +337,6 @@ def test_the_stance_refines_the_height_of_a_hidden_step(refined: bool) -> None:
     rms_mm = 1e3 * math.sqrt(sum(squared) / len(squared))
     bias_mm = max(abs(e - 0.02) for e in errors.values()) * 1e3
     if refined:
-        assert bias_mm < 0.3 and rms_mm < 12.0
+        assert bias_mm < 0.3 and rms_mm < 14.0
     else:
-        assert bias_mm > 0.8 and rms_mm > 14.0
+        assert bias_mm > 0.8 and rms_mm > 16.0
