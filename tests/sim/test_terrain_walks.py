@@ -136,6 +136,17 @@ def test_the_rough_patch_is_crossed(tmp_path: Path) -> None:
     assert result.distance_m > 1.8
 
 
+class _EachPeriod:
+    """An episode recorder that hands every control period's record to a function."""
+
+    def __init__(self, on_period: Any) -> None:
+        self.period = on_period
+
+    def command(self, t_s: float, command: object) -> None: ...
+    def push(self, t_s: float, push: object) -> None: ...
+    def end(self, end: object) -> None: ...
+
+
 def _walk_known(name: str) -> tuple[Any, list[Any], list[tuple[float, float]]]:
     """Run a known-terrain scenario closed loop: its end, its records, and (x, pitch)
     of every sole in planned and measured support (pitch: of the sole's normal, rad)."""
@@ -150,19 +161,15 @@ def _walk_known(name: str) -> tuple[Any, list[Any], list[tuple[float, float]]]:
     records: list[Any] = []
     tilts: list[tuple[float, float]] = []
 
-    class _Keep:
-        def command(self, t_s: float, command: object) -> None: ...
-        def push(self, t_s: float, push: object) -> None: ...
-        def end(self, end: object) -> None: ...
-        def period(self, record: Any) -> None:
-            records.append(record)
-            for side in ("left", "right"):
-                if record.in_contact(side) and record.support.supports(side):
-                    site = robot.sole_site[side]
-                    R = sim.data.site_xmat[site].reshape(3, 3)
-                    tilts.append((float(sim.data.site_xpos[site][0]), math.atan2(R[0, 2], R[2, 2])))
+    def keep(record: Any) -> None:
+        records.append(record)
+        for side in ("left", "right"):
+            if record.in_contact(side) and record.support.supports(side):
+                site = robot.sole_site[side]
+                R = sim.data.site_xmat[site].reshape(3, 3)
+                tilts.append((float(sim.data.site_xpos[site][0]), math.atan2(R[0, 2], R[2, 2])))
 
-    episode.recorders.append(_Keep())
+    episode.recorders.append(_EachPeriod(keep))
     end = run_episode(episode, lambda t: command_at(scenario, t), scenario.duration_s)
     return end, records, tilts
 
@@ -247,9 +254,12 @@ def test_stairs_of_014_m_need_the_correction_on_the_lifted_horizon(correction: b
         assert end.reason.value == "fall", end
 
 
-def _walk_hidden(name: str, change: dict[str, Any], configure: Any = None) -> str:
+def _walk_hidden(
+    name: str, change: dict[str, Any], configure: Any = None, on_period: Any = None
+) -> str:
     """Run ``scenarios/terrain/<name>.toml`` closed loop with its one feature's fields
-    ``change``d, after ``configure(sim)`` if given: how the walk ended."""
+    ``change``d, after ``configure(sim)`` if given, calling ``on_period(record)`` every
+    control period if given: how the walk ended."""
     from walker.control.episode import run_episode
     from walker.frontends.run import episode_for, simulation_for
     from walker.scenario import command_at
@@ -261,9 +271,10 @@ def _walk_hidden(name: str, change: dict[str, Any], configure: Any = None) -> st
     sim = simulation_for(scenario, RobotModel().with_terrain(terrain))
     if configure is not None:
         configure(sim)
-    end = run_episode(
-        episode_for(scenario, sim), lambda t: command_at(scenario, t), scenario.duration_s
-    )
+    episode = episode_for(scenario, sim)
+    if on_period is not None:
+        episode.recorders.append(_EachPeriod(on_period))
+    end = run_episode(episode, lambda t: command_at(scenario, t), scenario.duration_s)
     return str(end.reason.value)
 
 
@@ -308,32 +319,24 @@ def test_the_stance_refines_the_height_of_a_hidden_step(refined: bool) -> None:
     measure a ZMP error at most 14 mm RMS (11.5 mm here); kept at the touchdown's height,
     one sole lands a millimetre into the platform every other step, and the error is
     higher by a third or more (20.3 mm)."""
-    from walker.control.episode import run_episode
     from walker.control.ground_adaptation import GroundAdaptation
-    from walker.frontends.run import episode_for, simulation_for
-    from walker.scenario import command_at
 
-    scenario = load_scenario(TERRAIN_DIR / "step_unknown.toml")
-    sim = simulation_for(scenario, RobotModel().with_terrain(scenario.terrain))
-    sim.ground = GroundAdaptation(sim.touchdowns, refine=refined)
     squared: list[float] = []
     errors: dict[str, float] = {}
+    grounds: list[GroundAdaptation] = []
 
-    class Platform:
-        def command(self, *args: Any) -> None: ...
-        def push(self, *args: Any) -> None: ...
-        def end(self, *args: Any) -> None: ...
-        def period(self, record: Any) -> None:
-            zmp = record.measurement.zmp_contact
-            if 6.4 <= record.t_s < 11.2 and zmp is not None:
-                squared.append(float(np.sum((zmp - record.zmp_planned_xy) ** 2)))
-            if abs(record.t_s - 10.0) < 1e-6:
-                errors.update(sim.ground.ground_error_m)
+    def adaptation(sim: Any) -> None:
+        sim.ground = GroundAdaptation(sim.touchdowns, refine=refined)
+        grounds.append(sim.ground)
 
-    episode = episode_for(scenario, sim)
-    episode.recorders.append(Platform())
-    end = run_episode(episode, lambda t: command_at(scenario, t), scenario.duration_s)
-    assert end.reason.value == "completed"
+    def platform(record: Any) -> None:
+        zmp = record.measurement.zmp_contact
+        if 6.4 <= record.t_s < 11.2 and zmp is not None:
+            squared.append(float(np.sum((zmp - record.zmp_planned_xy) ** 2)))
+        if abs(record.t_s - 10.0) < 1e-6:
+            errors.update(grounds[0].ground_error_m)
+
+    assert _walk_hidden("step_unknown", {}, adaptation, platform) == "completed"
     rms_mm = 1e3 * math.sqrt(sum(squared) / len(squared))
     bias_mm = max(abs(e - 0.02) for e in errors.values()) * 1e3
     if refined:

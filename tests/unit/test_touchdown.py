@@ -224,7 +224,7 @@ def _gait(detector: TouchdownDetector, ground: GroundAdaptation, timeline):
             forces, z, upcoming = {}, {}, {}
             for i, side in enumerate(("left", "right")):
                 td = planned.get(side)
-                lands = min(td, EARLY_LANDINGS.get((side, td), td)) if td is not None else None
+                lands = EARLY_LANDINGS.get((side, td), td) if td is not None else None
                 airborne = lands is not None and start + 0.02 <= t < lands
                 forces[side] = 0.0 if airborne else WEIGHT_N
                 z[side] = 0.05 if airborne else heights[i]
