@@ -7,8 +7,15 @@ import math
 import numpy as np
 import pytest
 
+from walker.planning.config import WalkConfig
 from walker.planning.footsteps import Footstep
-from walker.planning.swing import height_profile, quintic_blend, swing_trajectory, wrap_angle
+from walker.planning.swing import (
+    VerticalEnds,
+    height_profile,
+    quintic_blend,
+    swing_trajectory,
+    wrap_angle,
+)
 
 SWING_S = 0.7  # T_sup: the swing phase s = t / T_sup
 HEIGHT_M = 0.05
@@ -92,3 +99,80 @@ def test_wrap_angle_range() -> None:
         assert -math.pi <= wrapped < math.pi
         assert math.cos(wrapped) == pytest.approx(math.cos(angle), abs=1e-12)
         assert math.sin(wrapped) == pytest.approx(math.sin(angle), abs=1e-12)
+
+
+# Vertical ends: 40 mm straight up over 0.07 s and down over 0.3 s of a 0.7 s swing,
+# the walk's defaults for a hidden step.
+ENDS = VerticalEnds(0.04, 0.07 / SWING_S, 0.3 / SWING_S)
+ENDS_HEIGHT_M = 0.07
+
+
+def ends_at(t_s: np.ndarray) -> np.ndarray:
+    return swing_trajectory(START, END, t_s / SWING_S, ENDS_HEIGHT_M, ENDS)
+
+
+@pytest.mark.parametrize(
+    "t_event_s",
+    [0.0, 0.07, SWING_S - 0.3, SWING_S],
+    ids=["lift-off", "rise-travel", "travel-descent", "touchdown"],
+)
+def test_vertical_ends_meet_at_rest(t_event_s: float) -> None:
+    """Each piece of the profile starts and ends with zero velocity and acceleration."""
+    h = FD_STEP_S
+    p = ends_at(np.array([t_event_s - h, t_event_s, t_event_s + h]))[:, :3]
+    velocity = (p[2] - p[0]) / (2.0 * h)
+    acceleration = (p[2] - 2.0 * p[1] + p[0]) / (h * h)
+    # The rise's jerk, 60 h_v / T^3 = 7e3 m/s^3 over 0.07 s, leaves the one-sided
+    # differences at 0.1 ms some 6e-6 m/s and 0.7 m/s^2; the descent's peak speed is
+    # 1.875 h_v / T = 0.25 m/s.
+    assert np.max(np.abs(velocity)) < 1e-5
+    assert np.max(np.abs(acceleration)) < 1.0
+
+
+def test_vertical_ends_are_vertical_and_keep_the_peak() -> None:
+    """The sole does not move in the plan view while it rises to h_v or comes down from
+    it; it travels at h_v or above and peaks at the walk's height at mid-travel."""
+    t = np.linspace(0.0, SWING_S, 1401)
+    p = ends_at(t)
+    rising, falling = t <= 0.07, t >= SWING_S - 0.3
+    assert np.all(p[rising, :2] == p[0, :2]) and np.all(p[rising, 3] == START.yaw_rad)
+    assert p[falling, :2] == pytest.approx(np.tile([END.x_m, END.y_m], (falling.sum(), 1)))
+    assert np.all(np.diff(p[rising, 2]) >= 0.0) and np.all(np.diff(p[falling, 2]) <= 0.0)
+    travel = ~rising & ~falling
+    assert np.min(p[travel, 2]) >= 0.04 - POSITION_TOLERANCE_M
+    mid = 0.07 + 0.5 * (SWING_S - 0.37)
+    assert ends_at(np.array([mid]))[0, 2] == pytest.approx(ENDS_HEIGHT_M, abs=1e-12)
+    assert np.max(p[:, 2]) == pytest.approx(ENDS_HEIGHT_M, abs=1e-12)
+    assert p[0, :3] == pytest.approx([START.x_m, START.y_m, 0.0], abs=1e-15)
+    assert p[-1, :3] == pytest.approx([END.x_m, END.y_m, 0.0], abs=1e-15)
+
+
+def test_a_hidden_step_is_met_over_the_landing() -> None:
+    """The plain profile meets ground 20 mm up 2.6 cm short of this 0.4 m swing's
+    landing, still moving; with vertical ends the sole is over its landing."""
+    t = np.linspace(0.0, SWING_S, 14001)
+    for ends, short_m in ((None, 0.025), (ENDS, 0.0)):
+        p = swing_trajectory(START, END, t / SWING_S, ENDS_HEIGHT_M, ends)
+        k = int(np.flatnonzero((p[:, 2] <= 0.02) & (t > 0.35))[0])  # meets a 20 mm step
+        short = math.hypot(END.x_m - p[k, 0], END.y_m - p[k, 1])
+        if ends is None:
+            assert short > short_m
+        else:
+            assert short == pytest.approx(0.0, abs=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("fields", "key"),
+    [
+        ({"landing_height_m": 0.06, "step_height_m": 0.05}, "landing_height_m"),
+        ({"landing_height_m": 0.04, "liftoff_s": 0.035}, "liftoff_s"),
+        ({"landing_height_m": 0.04, "single_support_s": 0.5}, "landing_s"),
+        ({"landing_height_m": -0.01}, "landing_height_m"),
+    ],
+)
+def test_vertical_ends_are_validated(fields: dict[str, float], key: str) -> None:
+    from walker.errors import FieldError
+
+    with pytest.raises(FieldError, match=key):
+        WalkConfig(**fields)  # type: ignore[arg-type]
+    WalkConfig(single_support_s=0.5)  # the timing binds only with landing_height_m

@@ -17,7 +17,7 @@ from walker.planning.footsteps import (
     sole_separation_m,
     stance_footsteps,
 )
-from walker.planning.swing import clear_swing_trajectory
+from walker.planning.swing import VerticalEnds, clear_swing_trajectory
 
 CLEARANCE_TOLERANCE_M = 5e-5
 """The swing may come this much inside the clearance in the last moments before a
@@ -54,7 +54,9 @@ def _commands(limits: StepLimits) -> st.SearchStrategy[list[WalkParameters]]:
     return st.lists(one, min_size=2, max_size=8)
 
 
-def _swing_is_clear(limits: StepLimits, commands: list[WalkParameters]) -> None:
+def _swing_is_clear(
+    limits: StepLimits, commands: list[WalkParameters], ends: VerticalEnds | None = None
+) -> None:
     left, right = stance_footsteps(0.0, 0.0, limits.stance_width_m)
     feet: dict[str, Footstep] = {"left": left, "right": right}
     support = right  # the left foot swings first
@@ -62,7 +64,11 @@ def _swing_is_clear(limits: StepLimits, commands: list[WalkParameters]) -> None:
     s = np.linspace(0.0, 1.0, SWING_SAMPLES)
     for landing in plan.steps:
         start = feet[landing.side]
-        path = clear_swing_trajectory(start, landing, support, s, 0.05, limits)
+        path = clear_swing_trajectory(start, landing, support, s, 0.05, limits, ends)
+        if ends is not None:  # the bulge leaves the straight rise and descent straight
+            rise, fall = s <= ends.liftoff, s >= 1.0 - ends.landing
+            assert np.all(path[rise, :2] == path[0, :2])
+            assert np.abs(path[fall, :2] - [landing.x_m, landing.y_m]).max() < 1e-12
         for x, y, _, yaw in path:
             pose = Footstep(landing.side, float(x), float(y), float(yaw))
             gap = sole_separation_m(pose, support, limits)
@@ -79,3 +85,13 @@ def _swing_is_clear(limits: StepLimits, commands: list[WalkParameters]) -> None:
 def test_the_swing_sole_stays_clear_of_the_support_sole(data: st.DataObject, robot: str) -> None:
     limits = LIMITS[robot]
     _swing_is_clear(limits, data.draw(_commands(limits)))
+
+
+@settings(max_examples=100, deadline=None)
+@given(data=st.data(), robot=st.sampled_from(sorted(LIMITS)))
+def test_a_swing_with_vertical_ends_stays_clear_too(data: st.DataObject, robot: str) -> None:
+    """The walk's default vertical ends on a 0.7 s swing (0.07 s up, 0.3 s down): the
+    travel is shorter, so the blend cuts corners more sharply, and the bulge must still
+    clear the support sole."""
+    limits = LIMITS[robot]
+    _swing_is_clear(limits, data.draw(_commands(limits)), VerticalEnds(0.03, 0.1, 0.3 / 0.7))

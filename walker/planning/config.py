@@ -24,6 +24,9 @@ where no model gives one (pure planning, tests)."""
 GENERATORS = tuple(_REGISTRY.builtins)
 """walker's own pattern generators: the cart-table (ZMP-based) one and the book's 3D-LIP
 one (:data:`walker.components.registry.GENERATORS` lists every installed one)."""
+VERTICAL_ENDS_MAX_ACCEL_M_S2 = 100.0
+"""Highest peak vertical acceleration of a swing's straight rise or descent
+(``landing_height_m`` over ``liftoff_s`` or ``landing_s``), m/s^2."""
 COM_HEIGHT_BAND_M = (0.60, 0.76)
 """Cart heights the HRP-2L-like model walks at: below 0.60 m the knees fold past their
 range; at 0.77 m the swing leg stretches straight (IK error 0.4 m, a fall). Scenarios
@@ -41,6 +44,13 @@ class WalkConfig:
         initial_double_support_s: Double support before the first step, in which the
             ZMP shifts from between the feet onto the first support foot.
         step_height_m: Swing-foot clearance at mid-swing.
+        landing_height_m: For ground the plan may not know: the swing sole rises
+            straight up to this height, travels, and comes straight down from it
+            (:class:`~walker.planning.swing.VerticalEnds`), so that it meets a hidden
+            step up to this high over its landing, with no horizontal speed; 0 (the
+            default) for the plain profile.
+        liftoff_s: With ``landing_height_m``, how long the sole rises straight, s.
+        landing_s: With ``landing_height_m``, how long it comes straight down, s.
         com_height_m: Cart height z_c of the cart-table model (the CoM height), or
             ``None`` for the model's home CoM height (resolved by :meth:`for_model`).
         height_transition_s: When z_c differs from the home CoM height, the robot
@@ -71,6 +81,9 @@ class WalkConfig:
     double_support_s: float = 0.1
     initial_double_support_s: float = 1.0
     step_height_m: float = 0.05
+    landing_height_m: float = 0.0
+    liftoff_s: float = 0.07
+    landing_s: float = 0.3
     com_height_m: float | None = None
     height_transition_s: float = 1.0
     first_swing: Side = "left"
@@ -104,6 +117,33 @@ class WalkConfig:
             unit="s",
         )
         check_range("step_height_m", self.step_height_m, 0.01, 0.15, unit="m")
+        check_range("landing_height_m", self.landing_height_m, 0.0, 0.1, unit="m")
+        require(
+            self.landing_height_m < self.step_height_m,
+            "landing_height_m",
+            f"got {self.landing_height_m:g} m; must be below step_height_m "
+            f"= {self.step_height_m:g} m",
+        )
+        for name in ("liftoff_s", "landing_s"):
+            check_range(name, getattr(self, name), 0.0, 1.0, low_open=True, unit="s")
+            if self.landing_height_m > 0.0:
+                # The quintic's peak acceleration, 10/sqrt(3) h / T^2: lifting 40 mm in
+                # 35 ms (190 m/s^2) the HRP-2L's swing jolts it over at its first step.
+                accel = 10.0 / math.sqrt(3.0) * self.landing_height_m / getattr(self, name) ** 2
+                require(
+                    accel <= VERTICAL_ENDS_MAX_ACCEL_M_S2,
+                    name,
+                    f"got {getattr(self, name):g} s; rising or landing "
+                    f"{self.landing_height_m:g} m that fast peaks at {accel:.0f} m/s^2, "
+                    f"above {VERTICAL_ENDS_MAX_ACCEL_M_S2:g}",
+                )
+        if self.landing_height_m > 0.0:
+            require(
+                self.liftoff_s + self.landing_s <= 0.6 * self.single_support_s,
+                "landing_s",
+                f"liftoff_s + landing_s = {self.liftoff_s + self.landing_s:g} s; must leave "
+                f"the travel at least 0.4 of single_support_s = {self.single_support_s:g} s",
+            )
         require(
             self.first_swing in ("left", "right"),
             "first_swing",

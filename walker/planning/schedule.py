@@ -16,7 +16,7 @@ import numpy as np
 
 from walker.planning.config import WalkConfig
 from walker.planning.footsteps import Footstep, Side, StepLimits, other_side
-from walker.planning.swing import clear_swing_trajectory, swing_trajectory
+from walker.planning.swing import VerticalEnds, clear_swing_trajectory, swing_trajectory
 
 SUPPORT_DOUBLE, SUPPORT_LEFT, SUPPORT_RIGHT = 0, 1, 2
 SUPPORT_NAMES = ("double", "left", "right")
@@ -199,14 +199,25 @@ def sample_schedule(
             assert phase.support is not None and phase.swing_target is not None
             swing = other_side(phase.support)
             start = phase.left if swing == "left" else phase.right
+            ends = _vertical_ends(config, phase.t_end_s - phase.t_start_s)
             if limits is None:
                 feet[swing][i0:i1] = swing_trajectory(
-                    start, phase.swing_target, u, config.step_height_m
+                    start, phase.swing_target, u, config.step_height_m, ends
                 )
             else:
                 stance = phase.left if swing == "right" else phase.right
                 feet[swing][i0:i1] = clear_swing_trajectory(
-                    start, phase.swing_target, stance, u, config.step_height_m, limits
+                    start, phase.swing_target, stance, u, config.step_height_m, limits, ends
                 )
             support[i0:i1] = SUPPORT_LEFT if phase.support == "left" else SUPPORT_RIGHT
     return SampledSchedule(t, zmp, feet["left"], feet["right"], support)
+
+
+def _vertical_ends(config: WalkConfig, duration_s: float) -> VerticalEnds | None:
+    """The walk's straight rise and descent as shares of a swing of ``duration_s``, or
+    ``None`` for the plain profile (``landing_height_m = 0``)."""
+    if config.landing_height_m <= 0.0:
+        return None
+    return VerticalEnds(
+        config.landing_height_m, config.liftoff_s / duration_s, config.landing_s / duration_s
+    )
