@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from walker.control.ground_adaptation import SEARCH_SPEED_M_S, GroundAdaptation
+from walker.control.ground_adaptation import SAME_GROUND_M, SEARCH_SPEED_M_S, GroundAdaptation
 from walker.control.records import SupportPhase
 from walker.control.touchdown import (
     TOUCHDOWN_CONFIRM_PERIODS,
@@ -240,9 +240,10 @@ def test_the_stance_refines_the_ground_the_touchdown_measured() -> None:
     """The left sole meets a hidden 20 mm step 0.15 s early and reads 18.9 mm, still
     settling; standing on it, loaded, it reads 19.1 mm, and loaded on the plan's ground
     it read -0.9 mm: the ground is 20.0 mm up. The error approaches that in its next
-    swing, without a jump; the right foot, always on the plan's ground, stays at 0."""
+    swing, without a jump; the right foot, always on the plan's ground (and not sent
+    onto the left's), stays at 0."""
     detector = TouchdownDetector()
-    ground = GroundAdaptation(detector)
+    ground = GroundAdaptation(detector, landing_on_support_ground=False)
     timeline = [
         (0.7, SupportPhase.LEFT, {"right": 0.7}, (-0.0009, -0.0005)),
         (0.8, SupportPhase.DOUBLE, {}, (-0.0005, -0.0005)),
@@ -259,4 +260,60 @@ def test_the_stance_refines_the_ground_the_touchdown_measured() -> None:
     steps = [seen[round(lift_off + k * DT_S, 3)] for k in range(3)]
     assert 0.0189 < steps[0] < steps[1] < steps[2] < 0.0189 + 0.0005  # no jump
     assert seen[3.0] == pytest.approx(0.0200, abs=1e-5)
+    assert ground.ground_error_m["right"] == 0.0
+
+
+@pytest.mark.parametrize("sent", [True, False])
+def test_a_swing_is_sent_onto_the_ground_the_support_foot_found(sent: bool) -> None:
+    """The left sole meets a hidden 20 mm step 0.15 s early; the right foot's next swing
+    lifts off the floor and is sent down onto the left's ground along the quintic blend
+    of its phase, h(1/2) = 1/2 at mid-swing; it lands on time on the platform and stands
+    there. Not sent, it stays on its own ground (and would land early)."""
+    detector = TouchdownDetector()
+    ground = GroundAdaptation(detector, landing_on_support_ground=sent)
+    timeline = [
+        (0.7, SupportPhase.LEFT, {"right": 0.7}, (0.0, 0.0)),
+        (0.8, SupportPhase.DOUBLE, {}, (0.0, 0.0)),
+        (1.5, SupportPhase.RIGHT, {"left": 1.5}, (0.02, 0.0)),
+        (1.6, SupportPhase.DOUBLE, {}, (0.02, 0.0)),
+        (2.3, SupportPhase.LEFT, {"right": 2.3}, (0.02, 0.02)),
+        (2.4, SupportPhase.DOUBLE, {}, (0.02, 0.02)),
+    ]
+    offsets: dict[float, tuple[float, float]] = {}
+    for t in _gait(detector, ground, timeline):
+        if round(t, 3) in (1.55, 1.95, 2.35):
+            swing = round(t, 3) == 1.95
+            offsets[round(t, 3)] = (
+                ground.sole_offset_m("right", 0.0, not swing, 0.5 if swing else None),
+                ground.sole_offset_m("right", 0.0, not swing, 1.0 if swing else None),
+            )
+    assert detector.early == 1 and ground.ground_error_m["left"] == 0.02
+    assert offsets[1.55] == (0.0, 0.0)  # standing on the floor
+    if sent:
+        assert offsets[1.95] == pytest.approx((0.01, 0.02))  # mid-swing, at touchdown
+        assert ground.ground_error_m["right"] == pytest.approx(0.02)
+        assert offsets[2.35] == pytest.approx((0.02, 0.02))
+    else:
+        assert offsets[1.95] == (0.0, 0.0)
+        assert ground.ground_error_m["right"] == 0.0
+
+
+def test_grounds_within_the_tolerance_are_one_level() -> None:
+    """A left sole that lands 3 mm up (a bump, within :data:`SAME_GROUND_M`) does not
+    send the right foot's swing up with it."""
+    assert SAME_GROUND_M > 0.003
+    detector = TouchdownDetector()
+    ground = GroundAdaptation(detector)
+    timeline = [
+        (0.7, SupportPhase.LEFT, {"right": 0.7}, (0.0, 0.0)),
+        (0.8, SupportPhase.DOUBLE, {}, (0.0, 0.0)),
+        (1.5, SupportPhase.RIGHT, {"left": 1.5}, (0.003, 0.0)),
+        (1.6, SupportPhase.DOUBLE, {}, (0.003, 0.0)),
+        (2.3, SupportPhase.LEFT, {"right": 2.3}, (0.003, 0.0)),
+    ]
+    mid = []
+    for t in _gait(detector, ground, timeline):
+        if round(t, 3) == 1.95:
+            mid.append(ground.sole_offset_m("right", 0.0, False, 0.5))
+    assert ground.ground_error_m["left"] == 0.003 and mid == [0.0]
     assert ground.ground_error_m["right"] == 0.0

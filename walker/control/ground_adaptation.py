@@ -15,6 +15,14 @@ loop adapts the sole targets at each touchdown off the plan
   load, the airborne sole keeps descending at :data:`SEARCH_SPEED_M_S` (to at most
   :data:`SEARCH_DEPTH_M` below the plan) until it is loaded; where it then stands is
   :math:`e_s`;
+* **the landing's ground**: a swing lifts off from its own ground :math:`e_s` and is
+  sent down onto the support foot's, :math:`e_{\\bar s}`, the nearest ground measured
+  to where it lands: its path is the plan's lifted by
+  :math:`e_s + (e_{\\bar s} - e_s)\\, h(\\sigma)`, with :math:`\\sigma` the swing's
+  phase and :math:`h` the quintic blend, and a sole that lands on time (the ground was
+  where it was sent) stands at :math:`e_{\\bar s}`. On a hidden step only the first
+  foot onto it lands early: the other is sent onto the ground the first found. Where
+  the two differ by less than :data:`SAME_GROUND_M` the swing lands on its own ground;
 * in the swings that follow, the sole moves on the plan's path lifted by :math:`e_s`
   (it starts from the ground it stands on), and the pelvis is lifted towards the
   support weighted mean :math:`\\sum_s w_s e_s` (continuous because the weights ramp
@@ -43,9 +51,12 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
+import numpy as np
+
 from walker.control.records import SupportPhase
 from walker.control.touchdown import Timing, Touchdown, TouchdownDetector
-from walker.planning.footsteps import Side
+from walker.planning.footsteps import Side, other_side
+from walker.planning.swing import quintic_blend
 
 SEARCH_SPEED_M_S = 0.15
 """Descent speed of a sole that has not found the ground at its planned touchdown, m/s."""
@@ -56,6 +67,10 @@ GROUND_ERROR_MAX_M = 0.12
 REFINE_TAU_S = 0.05
 """Time constant with which a swinging sole's ground error approaches the height its
 last single support measured (:meth:`GroundAdaptation.update`), s."""
+SAME_GROUND_M = 0.005
+"""Ground errors of the two feet closer than this are one level: a swing then lands on
+its own ground, refined by its stances, rather than on the support foot's (the force
+difference control absorbs a centimetre), m."""
 PELVIS_LIFT_TAU_S = 0.2
 """Time constant with which the pelvis follows :meth:`GroundAdaptation.pelvis_offset_m`,
 s. Followed at once, the lift reaches the ground found under the leading sole while the
@@ -71,11 +86,19 @@ class GroundAdaptation:
             touchdowns).
         refine: Refine each ground error from the stances on it (the module's
             docstring); ``False`` keeps the touchdown's height.
+        landing_on_support_ground: Send each swing down onto the support foot's
+            ground (the module's docstring); ``False`` lands it on its own.
     """
 
-    def __init__(self, detector: TouchdownDetector, refine: bool = True) -> None:
+    def __init__(
+        self,
+        detector: TouchdownDetector,
+        refine: bool = True,
+        landing_on_support_ground: bool = True,
+    ) -> None:
         self.detector = detector
         self.refine = refine
+        self.landing_on_support_ground = landing_on_support_ground
         self.reset()
 
     def reset(self) -> None:
@@ -83,6 +106,11 @@ class GroundAdaptation:
         self.ground_error_m: dict[Side, float] = {"left": 0.0, "right": 0.0}
         self._search_m: dict[Side, float] = {"left": 0.0, "right": 0.0}
         self._landed_early: dict[Side, bool] = {"left": False, "right": False}
+        # Whether the plan has the foot swinging, and whether that swing's touchdown
+        # was an event (a swing under way, no event yet, is sent onto the support
+        # foot's ground while that differs from its own).
+        self._swinging: dict[Side, bool] = {"left": False, "right": False}
+        self._landed: dict[Side, bool] = {"left": False, "right": False}
         # Mean sole height of the single support under way, and of those on the plan's
         # ground (the loaded sole's sink), as sums and counts.
         self._stance: dict[Side, list[float]] = {"left": [0.0, 0.0], "right": [0.0, 0.0]}
@@ -108,6 +136,8 @@ class GroundAdaptation:
             z_world_sole_m: The measured sole heights, m.
         """
         for side in ("left", "right"):
+            if self.landing_on_support_ground:
+                self._follow_swing(side, support)
             planned = self.detector.planned_touchdown_s(side)
             if self.refine:
                 self._refine(side, planned is not None, support, float(z_world_sole_m[side]), dt_s)
@@ -125,7 +155,31 @@ class GroundAdaptation:
         e = min(max(float(z_world_sole_m[side]), -GROUND_ERROR_MAX_M), GROUND_ERROR_MAX_M)
         self.ground_error_m[side] = e
         self._search_m[side] = 0.0
+        self._landed[side] = True  # its own ground now
         self._landed_early[side] = touchdown.timing is Timing.EARLY and not support.supports(side)
+
+    def _landing_m(self, side: Side) -> float | None:
+        """The ground ``side``'s swing under way is sent down onto: the support foot's,
+        read as it stands now (a late touchdown of that foot may still move it), or
+        ``None`` for its own."""
+        if not self._swinging[side] or self._landed[side]:
+            return None
+        own, theirs = self.ground_error_m[side], self.ground_error_m[other_side(side)]
+        return theirs if abs(theirs - own) > SAME_GROUND_M else None
+
+    def _follow_swing(self, side: Side, support: SupportPhase) -> None:
+        """Follow the plan's swings of ``side``; at the plan's touchdown, with no event,
+        the sole stands on the ground it was sent onto."""
+        other = other_side(side)
+        swinging = support is (SupportPhase.LEFT if other == "left" else SupportPhase.RIGHT)
+        if swinging and not self._swinging[side]:
+            self._landed[side] = False
+        elif not swinging and self._swinging[side]:
+            landing = self._landing_m(side)
+            if landing is not None:
+                self.ground_error_m[side] = landing
+                self._refined[side] = None
+        self._swinging[side] = swinging
 
     def _refine(
         self, side: Side, airborne: bool, support: SupportPhase, z_sole_m: float, dt_s: float
@@ -150,17 +204,30 @@ class GroundAdaptation:
                 dt_s / (REFINE_TAU_S + dt_s)
             )
 
-    def sole_offset_m(self, side: Side, planned_height_m: float, supporting: bool) -> float:
+    def sole_offset_m(
+        self,
+        side: Side,
+        planned_height_m: float,
+        supporting: bool,
+        swing_phase: float | None = None,
+    ) -> float:
         """What to add to the planned sole height now.
 
         Args:
             side: The foot.
             planned_height_m: The planned sole height above the plan's ground, m.
             supporting: The plan has the foot on the ground now.
+            swing_phase: The plan's swing phase :math:`\\sigma` in [0, 1] of the target,
+                where the plan has the foot swinging; ``None`` where it stands.
         """
         if self._landed_early[side] and supporting:
             self._landed_early[side] = False  # the plan has caught up
-        offset = self.ground_error_m[side] + self._search_m[side]
+        e = self.ground_error_m[side]
+        landing = self._landing_m(side) if self.landing_on_support_ground else None
+        if landing is not None:  # a swing sent onto the support foot's ground
+            w = 1.0 if swing_phase is None else float(quintic_blend(np.array(swing_phase)))
+            e = e + (landing - e) * w
+        offset = e + self._search_m[side]
         if self._landed_early[side]:
             offset -= planned_height_m
         return offset

@@ -57,7 +57,7 @@ from walker.control.targets import (
     support_phase,
     support_weights,
 )
-from walker.control.terrain_targets import KnownTerrainTargets
+from walker.control.terrain_targets import KnownTerrainTargets, swing_bounds
 from walker.control.touchdown import Touchdown, TouchdownDetector
 from walker.errors import ConfigError
 from walker.model import COM_SENSOR, COM_VEL_SENSOR, FEET_CONTACT_SENSOR, SIDES, RobotModel
@@ -252,6 +252,8 @@ class WalkingSimulation:
         if self.loop.terrain_correction:
             self.multibody.terrain = self.known_terrain
         self._sole_pitch: dict[Side, float] = {"left": 0.0, "right": 0.0}
+        self._swing_bounds: tuple[np.ndarray, dict[Side, tuple[np.ndarray, np.ndarray]]] | None
+        self._swing_bounds = None  # the swings' bounds in the pattern (its support codes)
         self._feet_contact_adr = robot.sensor[FEET_CONTACT_SENSOR][0]
         self.weight_n = robot.total_mass_kg * float(-self.model.opt.gravity[2])
         self.joint_residual = np.zeros(len(robot.joint_names))
@@ -441,6 +443,22 @@ class WalkingSimulation:
                 upcoming[side] = planned.t_touchdown_s
         return self.touchdowns.update(t, support, force, upcoming)
 
+    def _swing_phase(self, side: Side, k: int) -> float | None:
+        """The phase in [0, 1] of ``side``'s planned swing at sample ``k`` of the
+        pattern, or ``None`` where the plan has that foot on the ground."""
+        codes = self.planner.pattern.sampled.support
+        if self._swing_bounds is None or self._swing_bounds[0] is not codes:
+            self._swing_bounds = (codes, {
+                "left": swing_bounds(codes, int(SupportPhase.RIGHT)),
+                "right": swing_bounds(codes, int(SupportPhase.LEFT)),
+            })  # fmt: skip
+        k = min(k, len(codes) - 1)
+        if codes[k] != (SupportPhase.RIGHT if side == "left" else SupportPhase.LEFT):
+            return None
+        before, after = self._swing_bounds[1][side]
+        k0, k1 = int(before[k]), int(after[k])
+        return (k - k0) / max(k1 - k0, 1)
+
     def _on_ground(self, targets: BodyTargets, k: int, ahead: bool = False) -> BodyTargets:
         """The targets at sample ``k`` lifted onto known terrain
         (:class:`~walker.control.terrain_targets.KnownTerrainTargets`, which also sets
@@ -453,9 +471,12 @@ class WalkingSimulation:
         ground = self.ground
         if ground is None:
             return targets
-        support = support_phase(self.planner.pattern, k)
+        pattern = self.planner.pattern
+        support = support_phase(pattern, k)
         offsets: dict[Side, float] = {
-            s: ground.sole_offset_m(s, float(targets.soles[s][2]), support.supports(s))
+            s: ground.sole_offset_m(
+                s, float(targets.soles[s][2]), support.supports(s), self._swing_phase(s, k)
+            )
             for s in SIDES
         }
         lift = self.pelvis_lift[ahead].lift_m

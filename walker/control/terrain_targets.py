@@ -83,7 +83,7 @@ class LiftedSamples:
         return 0.5 * (self.ground_m["left"] + self.ground_m["right"])
 
 
-def _swing_bounds(codes: np.ndarray, other: int) -> tuple[np.ndarray, np.ndarray]:
+def swing_bounds(codes: np.ndarray, other: int) -> tuple[np.ndarray, np.ndarray]:
     """For every sample, the last sample before it and the first from it on whose
     support code is not ``other`` (0 and N - 1 where there is none): a swing's double
     supports on either side."""
@@ -144,8 +144,8 @@ class KnownTerrainTargets:
         codes = pattern.sampled.support
         if self._bounds is None or self._bounds[0] is not codes:
             bounds: dict[Side, tuple[np.ndarray, np.ndarray]] = {
-                "left": _swing_bounds(codes, int(SupportPhase.RIGHT)),
-                "right": _swing_bounds(codes, int(SupportPhase.LEFT)),
+                "left": swing_bounds(codes, int(SupportPhase.RIGHT)),
+                "right": swing_bounds(codes, int(SupportPhase.LEFT)),
             }
             self._bounds = (codes, bounds)
             return bounds
