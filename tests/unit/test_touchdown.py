@@ -182,6 +182,34 @@ def test_a_late_sole_searches_down_at_the_search_speed() -> None:
     )
 
 
+def test_a_late_sole_stops_searching_once_its_load_is_being_confirmed() -> None:
+    """The sole finds the ground 50 ms after the tolerance: from its first loaded period
+    it is confirming, and its target no longer moves down while it is confirmed."""
+    detector = TouchdownDetector()
+    ground = GroundAdaptation(detector)
+    t, found = SWING[0], SWING[1] + TOUCHDOWN_TOLERANCE_S + 0.05
+    offsets = []
+    while t < found + (TOUCHDOWN_CONFIRM_PERIODS + 2) * DT_S:
+        loaded = t >= found
+        event = detector.update(
+            t,
+            _support(t),
+            {"left": 120.0 if loaded else 0.0, "right": WEIGHT_N},  # below the impact
+            {"left": SWING[1] if t <= SWING[1] else None, "right": None},
+        )
+        confirming = detector.confirming("left")
+        assert confirming == (loaded and event is None and detector.late == 0)
+        ground.update(t, DT_S, _support(t), event, {"left": -0.0075, "right": 0.0})
+        offsets.append((confirming, ground.sole_offset_m("left", 0.0, True)))
+        t = round(t + DT_S, 9)
+    first = next(i for i, (confirming, _) in enumerate(offsets) if confirming)
+    searched = offsets[first - 1][1]  # the last period searching
+    held = [o for confirming, o in offsets if confirming]
+    assert searched < 0.0 and len(held) == TOUCHDOWN_CONFIRM_PERIODS - 1
+    assert all(o == searched for o in held)
+    assert detector.late == 1 and offsets[-1][1] == -0.0075  # stands where it found it
+
+
 def test_flat_ground_leaves_every_offset_exactly_zero() -> None:
     detector = TouchdownDetector()
     ground = GroundAdaptation(detector)

@@ -143,7 +143,9 @@ class GroundAdaptation:
                 self._refine(side, planned is not None, support, float(z_world_sole_m[side]), dt_s)
             if planned is not None:  # airborne in a swing
                 self._landed_early[side] = False
-                if t_s > planned + self.detector.tolerance_s:
+                # A sole whose load is being confirmed has found the ground: it stops.
+                searching = not self.detector.confirming(side)
+                if t_s > planned + self.detector.tolerance_s and searching:
                     self._search_m[side] = max(
                         self._search_m[side] - SEARCH_SPEED_M_S * dt_s, -SEARCH_DEPTH_M
                     )

@@ -42,13 +42,16 @@ TOUCHDOWN_FORCE_N = 50.0
 TOUCHDOWN_HOLD_N = 10.0
 """F/T normal force a sole that touched down keeps while it is confirmed, N. A last
 step that lands beside the other foot reads 54 N, then some 25 N for 60 ms."""
-TOUCHDOWN_CONFIRM_PERIODS = 3
+TOUCHDOWN_CONFIRM_PERIODS = 5
 """Control periods in a row the force must stay above :data:`TOUCHDOWN_HOLD_N`, from
 the first above :data:`TOUCHDOWN_FORCE_N`. A sole that lands stays loaded; a jolt does
 not. When a support sole rocks onto other bumps of rough ground, the airborne foot's
 F/T sensor reads its inertia as +70 N, +70 N, then -120 N (a 3 mm patch, 0.1 s after
 mid-swing, 67 mm above the ground): taken for a touchdown, the sole froze there and
-the robot stepped onto the air."""
+the robot stepped onto the air. Three periods stood that; Talos' foot, ringing where a
+swing with vertical ends stops travelling, reads 52, 38, 23, 68, then -146 N 44 mm up
+in the air, so five are needed (the early sole on a hidden step strikes with over
+:data:`TOUCHDOWN_IMPACT_N` and is taken at once either way)."""
 TOUCHDOWN_IMPACT_N = 200.0
 """F/T normal force that is a touchdown in a single period, N: a sole landing 125 ms
 early on a hidden 15 mm step reads 536 N, then 48, 46 and -8 N as it bounces."""
@@ -133,6 +136,10 @@ class TouchdownDetector:
     def planned_touchdown_s(self, side: Side) -> float | None:
         """The planned touchdown of ``side``'s swing while it is airborne, else ``None``."""
         return self._planned_s[side]
+
+    def confirming(self, side: Side) -> bool:
+        """``side``'s airborne sole is loaded and its touchdown is being confirmed."""
+        return self._planned_s[side] is not None and self._loaded_periods[side] > 0
 
     def update(
         self,
