@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import pytest
 
@@ -291,6 +292,22 @@ def test_the_stance_refines_the_ground_the_touchdown_measured() -> None:
     assert ground.ground_error_m["right"] == 0.0
 
 
+def _onto_a_step(rise_m: float, right_lands_on_it: bool) -> list[Any]:
+    """The phases of :func:`_gait` for a walk onto a step ``rise_m`` high: the right
+    foot swings on the floor, the left lands on the step 0.15 s early
+    (:data:`EARLY_LANDINGS`), then the right swings, onto the step if
+    ``right_lands_on_it``."""
+    right = rise_m if right_lands_on_it else 0.0
+    return [
+        (0.7, SupportPhase.LEFT, {"right": 0.7}, (0.0, 0.0)),
+        (0.8, SupportPhase.DOUBLE, {}, (0.0, 0.0)),
+        (1.5, SupportPhase.RIGHT, {"left": 1.5}, (rise_m, 0.0)),
+        (1.6, SupportPhase.DOUBLE, {}, (rise_m, 0.0)),
+        (2.3, SupportPhase.LEFT, {"right": 2.3}, (rise_m, right)),
+        (2.4, SupportPhase.DOUBLE, {}, (rise_m, right)),
+    ]
+
+
 @pytest.mark.parametrize("sent", [True, False])
 def test_a_swing_is_sent_onto_the_ground_the_support_foot_found(sent: bool) -> None:
     """The left sole meets a hidden 20 mm step 0.15 s early; the right foot's next swing
@@ -299,16 +316,8 @@ def test_a_swing_is_sent_onto_the_ground_the_support_foot_found(sent: bool) -> N
     there. Not sent, it stays on its own ground (and would land early)."""
     detector = TouchdownDetector()
     ground = GroundAdaptation(detector, landing_on_support_ground=sent)
-    timeline = [
-        (0.7, SupportPhase.LEFT, {"right": 0.7}, (0.0, 0.0)),
-        (0.8, SupportPhase.DOUBLE, {}, (0.0, 0.0)),
-        (1.5, SupportPhase.RIGHT, {"left": 1.5}, (0.02, 0.0)),
-        (1.6, SupportPhase.DOUBLE, {}, (0.02, 0.0)),
-        (2.3, SupportPhase.LEFT, {"right": 2.3}, (0.02, 0.02)),
-        (2.4, SupportPhase.DOUBLE, {}, (0.02, 0.02)),
-    ]
     offsets: dict[float, tuple[float, float]] = {}
-    for t in _gait(detector, ground, timeline):
+    for t in _gait(detector, ground, _onto_a_step(0.02, right_lands_on_it=True)):
         if round(t, 3) in (1.55, 1.95, 2.35):
             swing = round(t, 3) == 1.95
             offsets[round(t, 3)] = (
@@ -332,15 +341,8 @@ def test_grounds_within_the_tolerance_are_one_level() -> None:
     assert SAME_GROUND_M > 0.003
     detector = TouchdownDetector()
     ground = GroundAdaptation(detector)
-    timeline = [
-        (0.7, SupportPhase.LEFT, {"right": 0.7}, (0.0, 0.0)),
-        (0.8, SupportPhase.DOUBLE, {}, (0.0, 0.0)),
-        (1.5, SupportPhase.RIGHT, {"left": 1.5}, (0.003, 0.0)),
-        (1.6, SupportPhase.DOUBLE, {}, (0.003, 0.0)),
-        (2.3, SupportPhase.LEFT, {"right": 2.3}, (0.003, 0.0)),
-    ]
     mid = []
-    for t in _gait(detector, ground, timeline):
+    for t in _gait(detector, ground, _onto_a_step(0.003, right_lands_on_it=False)):
         if round(t, 3) == 1.95:
             mid.append(ground.sole_offset_m("right", 0.0, False, 0.5))
     assert ground.ground_error_m["left"] == 0.003 and mid == [0.0]
