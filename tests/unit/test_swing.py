@@ -151,7 +151,7 @@ def test_a_hidden_step_is_met_over_the_landing() -> None:
     """The plain profile meets ground 20 mm up 2.6 cm short of this 0.4 m swing's
     landing, still moving; with vertical ends the sole is over its landing."""
     t = np.linspace(0.0, SWING_S, 14001)
-    for ends, short_m in ((None, 0.025), (ENDS, 0.0)):
+    for ends, short_m in ((None, 0.02), (ENDS, 0.0)):
         p = swing_trajectory(START, END, t / SWING_S, ENDS_HEIGHT_M, ends)
         k = int(np.flatnonzero((p[:, 2] <= 0.02) & (t > 0.35))[0])  # meets a 20 mm step
         short = math.hypot(END.x_m - p[k, 0], END.y_m - p[k, 1])
@@ -173,6 +173,6 @@ def test_a_hidden_step_is_met_over_the_landing() -> None:
 def test_vertical_ends_are_validated(fields: dict[str, float], key: str) -> None:
     from walker.errors import FieldError
 
-    with pytest.raises(FieldError, match=key):
+    with pytest.raises(FieldError, match=rf"^{key}:"):
         WalkConfig(**fields)  # type: ignore[arg-type]
     WalkConfig(single_support_s=0.5)  # the timing binds only with landing_height_m

@@ -90,8 +90,8 @@ def test_the_swing_sole_stays_clear_of_the_support_sole(data: st.DataObject, rob
 @settings(max_examples=100, deadline=None)
 @given(data=st.data(), robot=st.sampled_from(sorted(LIMITS)))
 def test_a_swing_with_vertical_ends_stays_clear_too(data: st.DataObject, robot: str) -> None:
-    """The walk's default vertical ends on a 0.7 s swing (0.07 s up, 0.3 s down): the
-    travel is shorter, so the blend cuts corners more sharply, and the bulge must still
-    clear the support sole."""
+    """Vertical ends with the walk's default timing on a 0.7 s swing (0.07 s up, 0.3 s
+    down; the height does not matter in the plan view): the travel is shorter, so the
+    blend cuts corners more sharply, and the bulge must still clear the support sole."""
     limits = LIMITS[robot]
     _swing_is_clear(limits, data.draw(_commands(limits)), VerticalEnds(0.03, 0.1, 0.3 / 0.7))

@@ -69,8 +69,11 @@ REFINE_TAU_S = 0.05
 last single support measured (:meth:`GroundAdaptation.update`), s."""
 SAME_GROUND_M = 0.005
 """Ground errors of the two feet closer than this are one level: a swing then lands on
-its own ground, refined by its stances, rather than on the support foot's (the force
-difference control absorbs a centimetre), m."""
+its own ground, refined by its stances, rather than on the support foot's; half the
+centimetre the force difference control absorbs, m. The test runs live (the support
+foot's late touchdown may still move its ground), so a swing's own ground, refined
+while it swings, can cross it mid-swing: its target then moves by the difference
+times h(sigma), under 5 mm and small early in the swing."""
 PELVIS_LIFT_TAU_S = 0.2
 """Time constant with which the pelvis follows :meth:`GroundAdaptation.pelvis_offset_m`,
 s. Followed at once, the lift reaches the ground found under the leading sole while the

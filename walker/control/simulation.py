@@ -444,8 +444,10 @@ class WalkingSimulation:
         return self.touchdowns.update(t, support, force, upcoming)
 
     def _swing_phase(self, side: Side, k: int) -> float | None:
-        """The phase in [0, 1] of ``side``'s planned swing at sample ``k`` of the
-        pattern, or ``None`` where the plan has that foot on the ground."""
+        """How far ``side``'s planned swing has come at sample ``k`` of the pattern, in
+        (0, 1]: (k - k0) / (k1 - k0) from the last sample before the swing, k0, to the
+        first after it, k1 (one sample ahead of the swing's own phase, which starts at
+        0 on its first sample); ``None`` where the plan has that foot on the ground."""
         codes = self.planner.pattern.sampled.support
         if self._swing_bounds is None or self._swing_bounds[0] is not codes:
             self._swing_bounds = (codes, {

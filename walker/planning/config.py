@@ -129,17 +129,19 @@ class WalkConfig:
             if self.landing_height_m > 0.0:
                 # The quintic's peak acceleration, 10/sqrt(3) h / T^2: lifting 40 mm in
                 # 35 ms (190 m/s^2) the HRP-2L's swing jolts it over at its first step.
-                accel = 10.0 / math.sqrt(3.0) * self.landing_height_m / getattr(self, name) ** 2
+                peak_per_s2 = 10.0 / math.sqrt(3.0) * self.landing_height_m
+                accel = peak_per_s2 / getattr(self, name) ** 2
+                shortest_s = math.sqrt(peak_per_s2 / VERTICAL_ENDS_MAX_ACCEL_M_S2)
                 require(
-                    accel <= VERTICAL_ENDS_MAX_ACCEL_M_S2,
+                    accel <= VERTICAL_ENDS_MAX_ACCEL_M_S2 * (1.0 + 1e-9),
                     name,
                     f"got {getattr(self, name):g} s; rising or landing "
                     f"{self.landing_height_m:g} m that fast peaks at {accel:.0f} m/s^2, "
-                    f"above {VERTICAL_ENDS_MAX_ACCEL_M_S2:g}",
+                    f"above {VERTICAL_ENDS_MAX_ACCEL_M_S2:g}: at least {shortest_s:.3f} s",
                 )
         if self.landing_height_m > 0.0:
             require(
-                self.liftoff_s + self.landing_s <= 0.6 * self.single_support_s,
+                self.liftoff_s + self.landing_s <= 0.6 * self.single_support_s + 1e-9,
                 "landing_s",
                 f"liftoff_s + landing_s = {self.liftoff_s + self.landing_s:g} s; must leave "
                 f"the travel at least 0.4 of single_support_s = {self.single_support_s:g} s",
