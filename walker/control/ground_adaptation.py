@@ -175,8 +175,7 @@ class GroundAdaptation:
     def _follow_swing(self, side: Side, support: SupportPhase) -> None:
         """Follow the plan's swings of ``side``; at the plan's touchdown, with no event,
         the sole stands on the ground it was sent onto."""
-        other = other_side(side)
-        swinging = support is (SupportPhase.LEFT if other == "left" else SupportPhase.RIGHT)
+        swinging = support.supports(other_side(side)) and not support.supports(side)
         if swinging and not self._swinging[side]:
             self._landed[side] = False
         elif not swinging and self._swinging[side]:

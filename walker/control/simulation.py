@@ -57,7 +57,7 @@ from walker.control.targets import (
     support_phase,
     support_weights,
 )
-from walker.control.terrain_targets import KnownTerrainTargets, swing_bounds
+from walker.control.terrain_targets import KnownTerrainTargets, swing_bounds_by_side
 from walker.control.touchdown import Touchdown, TouchdownDetector
 from walker.errors import ConfigError
 from walker.model import COM_SENSOR, COM_VEL_SENSOR, FEET_CONTACT_SENSOR, SIDES, RobotModel
@@ -450,10 +450,7 @@ class WalkingSimulation:
         0 on its first sample); ``None`` where the plan has that foot on the ground."""
         codes = self.planner.pattern.sampled.support
         if self._swing_bounds is None or self._swing_bounds[0] is not codes:
-            self._swing_bounds = (codes, {
-                "left": swing_bounds(codes, int(SupportPhase.RIGHT)),
-                "right": swing_bounds(codes, int(SupportPhase.LEFT)),
-            })  # fmt: skip
+            self._swing_bounds = (codes, swing_bounds_by_side(codes))
         k = min(k, len(codes) - 1)
         if codes[k] != (SupportPhase.RIGHT if side == "left" else SupportPhase.LEFT):
             return None
@@ -473,8 +470,7 @@ class WalkingSimulation:
         ground = self.ground
         if ground is None:
             return targets
-        pattern = self.planner.pattern
-        support = support_phase(pattern, k)
+        support = support_phase(self.planner.pattern, k)
         offsets: dict[Side, float] = {
             s: ground.sole_offset_m(
                 s, float(targets.soles[s][2]), support.supports(s), self._swing_phase(s, k)

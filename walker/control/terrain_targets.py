@@ -96,6 +96,14 @@ def swing_bounds(codes: np.ndarray, other: int) -> tuple[np.ndarray, np.ndarray]
     return np.maximum(before, 0), np.where(after == n, n - 1, after)
 
 
+def swing_bounds_by_side(codes: np.ndarray) -> dict[Side, tuple[np.ndarray, np.ndarray]]:
+    """:func:`swing_bounds` of each foot's swings (the other foot's single supports)."""
+    return {
+        "left": swing_bounds(codes, int(SupportPhase.RIGHT)),
+        "right": swing_bounds(codes, int(SupportPhase.LEFT)),
+    }
+
+
 class KnownTerrainTargets:
     """Lifts the plan's targets onto known terrain.
 
@@ -143,10 +151,7 @@ class KnownTerrainTargets:
     def _swing_bounds(self, pattern: Pattern) -> dict[Side, tuple[np.ndarray, np.ndarray]]:
         codes = pattern.sampled.support
         if self._bounds is None or self._bounds[0] is not codes:
-            bounds: dict[Side, tuple[np.ndarray, np.ndarray]] = {
-                "left": swing_bounds(codes, int(SupportPhase.RIGHT)),
-                "right": swing_bounds(codes, int(SupportPhase.LEFT)),
-            }
+            bounds = swing_bounds_by_side(codes)
             self._bounds = (codes, bounds)
             return bounds
         return self._bounds[1]
