@@ -54,6 +54,7 @@ SELECTION = (
     "tests/sim/test_terrain_walks.py::test_a_jolt_on_rough_ground_is_not_taken_for_a_touchdown",
     "tests/sim/test_terrain_walks.py::test_the_stance_refines_the_height_of_a_hidden_step",
     "tests/sim/test_push_sweep.py::test_a_push_raises_the_dcm_gain",
+    "tests/sim/test_early_contact_hold.py",
 )
 
 
@@ -258,6 +259,18 @@ MUTATIONS = (
         "                searching = not self.detector.confirming(side)",
         "                searching = True",
         "a late sole keeps searching down while its load is being confirmed",
+    ),
+    Mutation(
+        "contact_hold_never_holds", "walker/control/contact_hold.py",
+        "            return max(z_target_m, hold.z_m)",
+        "            return z_target_m",
+        "a moved swing that touched down early goes on descending into the floor",
+    ),
+    Mutation(
+        "contact_hold_across_the_heading", "walker/control/contact_hold.py",
+        "    return abs(c * ex + s * ey) > abs(-s * ex + c * ey)",
+        "    return abs(c * ex + s * ey) < abs(-s * ex + c * ey)",
+        "the contact hold holds sideways pushes and leaves sagittal ones",
     ),
     Mutation(
         "vertical_ends_travel_the_whole_swing", "walker/planning/swing.py",

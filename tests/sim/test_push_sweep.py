@@ -16,13 +16,18 @@ def test_small_push_is_survived_and_huge_push_topples(robot) -> None:
 
 @pytest.mark.parametrize("raised", [True, False])
 @pytest.mark.parametrize(
-    ("case", "impulse_ns"), [("lateral_walking-y", 52.0), ("forward_walking", 32.0)]
+    ("case", "impulse_ns", "hold"),
+    [("lateral_walking-y", 52.0, True), ("forward_walking", 32.0, False)],
 )
-def test_a_push_raises_the_dcm_gain(robot, raised: bool, case: str, impulse_ns: float) -> None:
+def test_a_push_raises_the_dcm_gain(
+    robot, raised: bool, case: str, impulse_ns: float, hold: bool
+) -> None:
     """The push table's walk: with k_xi rising from 1.2 within the ankles' reach to 2.0
     at twice it (the default) a 52 N s push towards the swing foot and a 32 N s one
-    forward are survived; held at 1.2, the gain that tracks the plan best, both fall."""
+    forward are survived; held at 1.2, the gain that tracks the plan best, both fall.
+    Forward, that is without the contact hold: with it the robot stands 42 N s forward
+    at either gain (the raised gain was making up for the vault the hold removes)."""
     from walker.control.stabilizer import StabilizerGains
 
-    gains = StabilizerGains(dcm_gain_pushed=2.0 if raised else 1.2)
+    gains = StabilizerGains(dcm_gain_pushed=2.0 if raised else 1.2, contact_hold=hold)
     assert survives(robot, case, True, impulse_ns, gains) is raised

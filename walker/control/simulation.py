@@ -42,6 +42,7 @@ from walker.components.stabilizer import (
     StabilizerInput,
     StabilizerOutput,
 )
+from walker.control.contact_hold import ContactHold
 from walker.control.feedforward import TorqueFeedforward
 from walker.control.ground_adaptation import GroundAdaptation, PelvisLift
 from walker.control.ik import SWING_ORIENTATION_COST, LoopIk
@@ -58,7 +59,7 @@ from walker.control.targets import (
     support_weights,
 )
 from walker.control.terrain_targets import KnownTerrainTargets, swing_bounds_by_side
-from walker.control.touchdown import Touchdown, TouchdownDetector
+from walker.control.touchdown import Timing, Touchdown, TouchdownDetector
 from walker.errors import ConfigError
 from walker.model import COM_SENSOR, COM_VEL_SENSOR, FEET_CONTACT_SENSOR, SIDES, RobotModel
 from walker.planning.config import WalkConfig
@@ -241,6 +242,10 @@ class WalkingSimulation:
             else None
         )
         """Closed loop: the sole and pelvis targets follow the ground the feet find."""
+        holding = self.recovering and gains.contact_hold and self.ground is None
+        self.contact_hold: ContactHold | None = ContactHold() if holding else None
+        """A moved swing that touches down early in a sagittal push stops descending
+        (:mod:`walker.control.contact_hold`; not where the ground adaptation runs)."""
         self.pelvis_lift = {
             ahead: PelvisLift(self.walk.dt_s) for ahead in (False, True)
         }  # fmt: skip
@@ -292,6 +297,8 @@ class WalkingSimulation:
         self.swing_correction.reset()
         self.push_recovery.reset()
         self.touchdowns.reset()
+        if self.contact_hold is not None:
+            self.contact_hold.reset()
         if self.ground is not None:
             self.ground.reset()
         for lift in self.pelvis_lift.values():
@@ -323,6 +330,7 @@ class WalkingSimulation:
         self._qacc_zero = np.zeros(self.robot.legs.model.nv)
         self._com_ref_vel = np.zeros(3)
         self._last_dcm_error = np.zeros(2)
+        self._sole_z_now = {side: 0.0 for side in SIDES}
         self.last_measurement: ZmpMeasurement | None = None
         self.data.xfrc_applied[:] = 0.0
 
@@ -384,12 +392,17 @@ class WalkingSimulation:
             sensed.p_world_com, sensed.v_world_com, com_ref, self._com_ref_vel, self.walk.omega
         )
         self._last_dcm_error = dcm_error
+        if touchdown is not None and self.contact_hold is not None:
+            touchdown = self._hold_contact(touchdown, t, dcm_error)
         if self.recovering:
             stance = self.planner.left if support is SupportPhase.LEFT else self.planner.right
             self.push_recovery.update(
                 _PushRecoveryInput(t, pattern, k, support, stance, dcm_error, self.limits)
             )
         now = self._adjusted(body_targets(pattern, k, self.multibody, self._height_offset(t)), t)
+        # The plan's sole heights (before the terrain's and the ground's lifts): where a
+        # swing that touches down early next period is held (contact_hold).
+        self._sole_z_now = {side: float(now.soles[side][2]) for side in SIDES}
         now = self._on_ground(now, k)
         out = self._stabilize(t, k, now.soles, support, weights, sensed, com_ref, dcm_error)
         zmp_command = out.zmp_command if out is not None else pattern.zmp_planned[k].copy()
@@ -442,6 +455,24 @@ class WalkingSimulation:
             if upcoming[side] is None and planned.t_touchdown_s >= t - 1e-9:
                 upcoming[side] = planned.t_touchdown_s
         return self.touchdowns.update(t, support, force, upcoming)
+
+    def _hold_contact(self, touchdown: Touchdown, t: float, dcm_error: np.ndarray) -> Touchdown:
+        """An early touchdown of a swing the push recovery moved, in a sagittal push:
+        its height is held where it touched (:class:`ContactHold`); the touchdown then
+        says so."""
+        hold = self.contact_hold
+        side = touchdown.side
+        if (
+            hold is None
+            or touchdown.timing is not Timing.EARLY
+            or self.push_recovery.swing_xy(side, t) is None
+        ):
+            return touchdown
+        support = self.planner.right if side == "left" else self.planner.left
+        z_m = self._sole_z_now[side]
+        if not hold.touched_down(side, z_m, dcm_error, support.yaw_rad):
+            return touchdown
+        return replace(touchdown, held_m=z_m)
 
     def _swing_phase(self, side: Side, k: int) -> float | None:
         """How far ``side``'s planned swing has come at sample ``k`` of the pattern, in
@@ -533,14 +564,20 @@ class WalkingSimulation:
             # measured state.
             measured = (self._sensed.p_world_com, self._sensed.v_world_com)
             self._restart_reference = True
-        return self.planner.regenerate(
+        regeneration = self.planner.regenerate(
             t, command, offset, landed=landed, com_state_xy=measured, early=landing_early
         )
+        if self.contact_hold is not None and self.contact_hold.side is not None:
+            # A held step has landed: release the hold from here.
+            pattern = self.planner.pattern
+            self.contact_hold.landed(t, {s: float(_sole_at(pattern, s, t)[2]) for s in SIDES})
+        return regeneration
 
     def _adjusted(self, targets: BodyTargets, t_s: float) -> BodyTargets:
         """The targets with the swing foot on its adjusted path (push recovery), if any:
         moved in the ground plane, and on a retimed step its height and yaw taken from
-        the pattern on the step's sped-up clock."""
+        the pattern on the step's sped-up clock; a swing held where it touched down
+        early, and its release once landed (:attr:`contact_hold`)."""
         for side in SIDES:
             xy = self.push_recovery.swing_xy(side, t_s)
             if xy is not None:
@@ -549,6 +586,14 @@ class WalkingSimulation:
                 clock_s = swing_clock_s(self.push_recovery, side, t_s)
                 if clock_s is not None:
                     sole[2:4] = _sole_at(self.planner.pattern, side, clock_s)[2:4]
+                targets = replace(targets, soles={**targets.soles, side: sole})
+        hold = self.contact_hold
+        if hold is not None and hold.side is not None:
+            side = hold.side
+            z_m = hold.height_m(side, t_s, float(targets.soles[side][2]))
+            if z_m != targets.soles[side][2]:
+                sole = targets.soles[side].copy()
+                sole[2] = z_m
                 targets = replace(targets, soles={**targets.soles, side: sole})
         return targets
 

@@ -95,6 +95,9 @@ class StabilizerGains:
         min_time_to_touchdown_s: The earliest such touchdown, this long after now, s.
         retime_horizon_s: Retime only within this long of the planned touchdown, s:
             further out, the DCM error's :math:`e^{\\omega T}` prediction is too uncertain.
+        contact_hold: Stop the descent of a moved swing that touches down early in a
+            sagittal push (:mod:`walker.control.contact_hold`; on the push table it
+            raises the forward and backward tolerances, see the README).
         force_difference: Enable the foot force difference control.
         force_damping_ns_m: D_z, N s/m.
         force_return_time_s: T_z.
@@ -123,6 +126,7 @@ class StabilizerGains:
     step_timing: bool = True
     min_time_to_touchdown_s: float = 0.15
     retime_horizon_s: float = 0.4
+    contact_hold: bool = True
     force_difference: bool = True
     force_damping_ns_m: float = 6.0e4
     force_return_time_s: float = 0.3

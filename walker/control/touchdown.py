@@ -73,12 +73,15 @@ class Touchdown:
         timing: Early or late.
         t_s: When the F/T sensor saw the ground, s.
         t_planned_s: The planned touchdown, s.
+        held_m: The height the swing's target was held at
+            (:mod:`walker.control.contact_hold`), m; ``None`` when not held.
     """
 
     side: Side
     timing: Timing
     t_s: float
     t_planned_s: float
+    held_m: float | None = None
 
     @property
     def dt_s(self) -> float:
@@ -86,10 +89,12 @@ class Touchdown:
         return self.t_s - self.t_planned_s
 
     def describe(self) -> str:
-        """The detail of a ``touchdown`` event: ``left early by 35 ms (planned 3.400 s)``."""
+        """The detail of a ``touchdown`` event: ``left early by 35 ms (planned 3.400 s)``,
+        and ``, descent held at 18 mm`` when the swing was held."""
+        held = "" if self.held_m is None else f", descent held at {1e3 * self.held_m:.0f} mm"
         return (
             f"{self.side} {self.timing.value} by {1e3 * abs(self.dt_s):.0f} ms "
-            f"(planned {self.t_planned_s:.3f} s)"
+            f"(planned {self.t_planned_s:.3f} s){held}"
         )
 
 

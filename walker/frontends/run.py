@@ -82,6 +82,8 @@ class RunResult:
         foot_contacts: Times the soles touched each other (a ``foot_contact`` event).
         retimed_steps: Steps that push recovery landed earlier than planned (a
             ``step_timing`` event each).
+        held_touchdowns: Early touchdowns of a moved swing whose descent was held
+            (:mod:`walker.control.contact_hold`; their ``touchdown`` events say so).
         regeneration_ms_median: Median wall time of a pattern regeneration, ms.
         log: The MCAP log written.
         expectations: The checked ``[expect]`` entries.
@@ -117,6 +119,7 @@ class RunResult:
     ik_extra_iterations: int = 0
     foot_contacts: int = 0
     retimed_steps: int = 0
+    held_touchdowns: int = 0
 
     def as_dict(self) -> dict[str, Any]:
         """Plain JSON-ready values; NaN becomes ``None``."""
@@ -137,6 +140,7 @@ class _Tally:
         self.max_step_offset_m = 0.0
         self.ik_error_max_m = 0.0
         self.retimed_steps = 0
+        self.held_touchdowns = 0
 
     def command(self, t_s: float, command: WalkParameters | None) -> None:
         """Nothing to keep."""
@@ -148,6 +152,8 @@ class _Tally:
         """Keep the record and the regeneration figures."""
         self.records.append(record)
         self.ik_error_max_m = max(self.ik_error_max_m, record.ik_error_m)
+        if record.touchdown is not None and record.touchdown.held_m is not None:
+            self.held_touchdowns += 1
         regeneration = record.regeneration
         if regeneration is not None:
             self.regeneration_ms.append(regeneration.total_ms)
@@ -358,4 +364,5 @@ def _result(
         ik_extra_iterations=sim.ik.extra_iterations,
         foot_contacts=measured.foot_contacts,
         retimed_steps=tally.retimed_steps,
+        held_touchdowns=tally.held_touchdowns,
     )

@@ -1,0 +1,75 @@
+"""The contact hold: a forward push whose hurried swing strikes the floor early is
+survived by stopping the swing there, and the run says so (event, count)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from walker.frontends.run import run_scenario
+from walker.logs.reader import read_log
+from walker.scenario import load_scenario, parse_scenario
+
+pytestmark = pytest.mark.sim
+
+# The push table's setting (scenarios/sweeps/push_table.toml): a 0.1 s forward push at
+# mid single support of the fourth step of a 0.15 m walk, 42 N s (the table's forward
+# figure was 40 N s without the hold: 42 and 44 fell).
+_PUSH = """
+name = "push_forward_held"
+description = "A 42 N s forward push whose moved swing lands early."
+duration_s = 6.75
+
+[walk]
+max_steps = 12
+
+[[command]]
+t_s = 0.0
+sx_m = 0.15
+sy_m = 0.16
+
+[[push]]
+body = "pelvis"
+force_n = [420.0, 0.0, 0.0]
+t_s = 3.75
+duration_s = 0.1
+
+[stabilizer]
+contact_hold = {hold}
+
+[expect]
+no_fall = true
+"""
+
+
+@pytest.mark.parametrize("hold", [True, False])
+def test_a_forward_push_is_survived_by_holding_the_early_swing(
+    robot, tmp_path: Path, hold: bool
+) -> None:
+    """Held where it touched, the early swing carries the robot; driven on down, it
+    vaults the body over the leg and the robot falls."""
+    scenario = parse_scenario(_PUSH.format(hold=str(hold).lower()))
+    log_path = tmp_path / "held.mcap"
+    result = run_scenario(scenario, robot=robot, log_path=log_path)
+    details = [e["detail"] for e in read_log(log_path).events if e["kind"] == "touchdown"]
+    held = [d for d in details if "descent held at" in d]
+    assert result.fell is not hold
+    if hold:
+        assert result.held_touchdowns >= 1 and len(held) == result.held_touchdowns
+        # "right early by 80 ms (planned 4.100 s), descent held at 18 mm": the first is
+        # the pushed step's (the right foot), a few centimetres up.
+        words = held[0].split()
+        assert words[0] == "right" and words[1] == "early"
+        assert 5 <= float(words[-2]) <= 40
+    else:
+        assert result.held_touchdowns == 0 and not held
+
+
+def test_a_sideways_push_is_not_held(robot, tmp_path: Path) -> None:
+    """``push_swing_side`` (36 N s towards the swing foot) lands its moved swing early
+    too, but the push is sideways: that early touchdown is left alone."""
+    scenario = load_scenario(Path(__file__).parents[2] / "scenarios" / "push_swing_side.toml")
+    result = run_scenario(scenario, robot=robot, log_path=tmp_path / "side.mcap")
+    assert not result.fell
+    assert result.touchdowns_early >= 1 and result.held_touchdowns == 0

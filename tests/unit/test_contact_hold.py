@@ -1,0 +1,72 @@
+"""The contact hold: which early touchdowns it holds, the height it holds, its release."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from walker.control.contact_hold import RELEASE_S, ContactHold, sagittal
+
+
+@pytest.mark.parametrize(
+    ("error", "yaw_deg", "expected"),
+    [
+        ((0.15, 0.01), 0.0, True),  # forward
+        ((-0.15, 0.01), 0.0, True),  # backward
+        ((0.01, -0.18), 0.0, False),  # towards the swing foot
+        ((0.01, 0.12), 0.0, False),  # towards the support foot
+        ((0.01, 0.15), 90.0, True),  # forward for a sole heading along +y
+        ((0.15, 0.01), 90.0, False),  # sideways for that sole
+        ((0.10, 0.08), 45.0, True),  # 6 deg off a 45 deg heading: along it
+        ((0.10, -0.08), 45.0, False),  # 84 deg off it: across
+    ],
+)
+def test_sagittal_is_along_the_support_soles_heading(error, yaw_deg, expected) -> None:
+    assert sagittal(np.array(error), math.radians(yaw_deg)) is expected
+
+
+def test_a_sagittal_touchdown_is_held_and_released_after_landing() -> None:
+    hold = ContactHold()
+    assert hold.side is None
+    assert hold.height_m("right", 3.9, 0.03) == 0.03  # nothing held: the plan's height
+    assert hold.touched_down("right", 0.018, np.array([0.16, 0.005]), 0.0)
+    assert hold.side == "right" and hold.holds == 1
+    # Held: never below the height it touched at, the plan's height above it.
+    assert hold.height_m("right", 3.91, 0.012) == 0.018
+    assert hold.height_m("right", 3.92, 0.025) == 0.025
+    assert hold.height_m("left", 3.92, 0.0) == 0.0  # the other foot is the plan's
+    # Landed on a target at 0: the 18 mm excess decays as exp(-t / RELEASE_S).
+    hold.landed(3.97, {"left": 0.0, "right": 0.0})
+    assert hold.height_m("right", 3.97, 0.0) == pytest.approx(0.018)
+    t = 3.97 + RELEASE_S
+    assert hold.height_m("right", t, 0.0) == pytest.approx(0.018 * math.exp(-1.0))
+    assert hold.height_m("right", t, 0.002) == pytest.approx(0.002 + 0.018 * math.exp(-1.0))
+    # A second regeneration does not restart the release.
+    hold.landed(4.0, {"left": 0.0, "right": 0.0})
+    assert hold.height_m("right", t, 0.0) == pytest.approx(0.018 * math.exp(-1.0))
+    # Released to nothing: the hold is gone.
+    assert hold.height_m("right", 3.97 + 20 * RELEASE_S, 0.0) == 0.0
+    assert hold.side is None
+
+
+def test_a_sideways_touchdown_is_not_held() -> None:
+    hold = ContactHold()
+    assert not hold.touched_down("right", 0.02, np.array([0.002, -0.18]), 0.0)
+    assert hold.side is None and hold.holds == 0
+    assert hold.height_m("right", 3.9, 0.005) == 0.005
+
+
+def test_landing_below_the_held_height_releases_nothing_negative() -> None:
+    hold = ContactHold()
+    hold.touched_down("left", 0.01, np.array([-0.2, 0.0]), 0.0)
+    hold.landed(4.0, {"left": 0.03, "right": 0.0})  # a target above the held height
+    assert hold.height_m("left", 4.0, 0.03) == 0.03
+
+
+def test_reset_forgets_the_hold_and_its_count() -> None:
+    hold = ContactHold()
+    hold.touched_down("left", 0.01, np.array([-0.2, 0.0]), 0.0)
+    hold.reset()
+    assert hold.side is None and hold.holds == 0
