@@ -21,6 +21,10 @@ recovery, in this order:
    :meth:`~PushRecoveryComponent.step_offset_xy`, the offset (m, world) of the next
    footstep, or ``None`` for none.
 
+A swing that the component moves (``swing_xy`` not ``None``) and that touches down
+early in a sagittal push is held at that height by the loop until the step lands
+(:mod:`walker.control.contact_hold`; ``[stabilizer] contact_hold = false`` turns it off).
+
 :meth:`~PushRecoveryComponent.reset` is called before the first period and at every
 reset. With the stabilizer off (``enabled = false``, ``kind = "none"``) or
 ``step_adjustment = false`` the loop uses ``none``.
