@@ -52,9 +52,15 @@ def test_a_forward_push_is_survived_by_holding_the_early_swing(
     scenario = parse_scenario(_PUSH.format(hold=str(hold).lower()))
     log_path = tmp_path / "held.mcap"
     result = run_scenario(scenario, robot=robot, log_path=log_path)
-    details = [e["detail"] for e in read_log(log_path).events if e["kind"] == "touchdown"]
+    log = read_log(log_path)
+    details = [e["detail"] for e in log.events if e["kind"] == "touchdown"]
     held = [d for d in details if "descent held at" in d]
     assert result.fell is not hold
+    # The vault: in the 0.3 s after the early touchdown the CoM rises 63 mm when the
+    # swing is driven on down into the floor, 28 mm (the impact's) when it is held.
+    z_before = max(s["com"][2] for s in log.states if 3.7 <= s["t"] < 3.75)
+    z_after = max(s["com"][2] for s in log.states if 3.85 <= s["t"] < 4.15)
+    assert (z_after - z_before < 0.04) if hold else (z_after - z_before > 0.05)
     if hold:
         assert result.held_touchdowns >= 1 and len(held) == result.held_touchdowns
         # "right early by 80 ms (planned 4.100 s), descent held at 18 mm": the first is
@@ -72,4 +78,6 @@ def test_a_sideways_push_is_not_held(robot, tmp_path: Path) -> None:
     scenario = load_scenario(Path(__file__).parents[2] / "scenarios" / "push_swing_side.toml")
     result = run_scenario(scenario, robot=robot, log_path=tmp_path / "side.mcap")
     assert not result.fell
-    assert result.touchdowns_early >= 1 and result.held_touchdowns == 0
+    # Its moved swing lands early (retimed) and touches down early: not held.
+    assert result.retimed_steps >= 1 and result.touchdowns_early >= 1
+    assert result.held_touchdowns == 0

@@ -25,8 +25,9 @@ def test_a_push_raises_the_dcm_gain(
     """The push table's walk: with k_xi rising from 1.2 within the ankles' reach to 2.0
     at twice it (the default) a 52 N s push towards the swing foot and a 32 N s one
     forward are survived; held at 1.2, the gain that tracks the plan best, both fall.
-    Forward, that is without the contact hold: with it the robot stands 42 N s forward
-    at either gain (the raised gain was making up for the vault the hold removes)."""
+    Forward, that is without the contact hold: with it the robot stood 32 to 44 N s
+    forward at 1.2 too (2026-12-17; the raised gain had been making up for the vault
+    the hold removes), so the forward case runs with the hold off."""
     from walker.control.stabilizer import StabilizerGains
 
     gains = StabilizerGains(dcm_gain_pushed=2.0 if raised else 1.2, contact_hold=hold)

@@ -242,10 +242,12 @@ class WalkingSimulation:
             else None
         )
         """Closed loop: the sole and pelvis targets follow the ground the feet find."""
-        holding = self.recovering and gains.contact_hold and self.ground is None
+        holding = gains.contact_hold and self.recovering and self.ground is None
+        holding = holding and robot.terrain.flat
         self.contact_hold: ContactHold | None = ContactHold() if holding else None
         """A moved swing that touches down early in a sagittal push stops descending
-        (:mod:`walker.control.contact_hold`; not where the ground adaptation runs)."""
+        (:mod:`walker.control.contact_hold`; on the flat floor only: on terrain the
+        ground adaptation or the known terrain's lift sets the swing's height)."""
         self.pelvis_lift = {
             ahead: PelvisLift(self.walk.dt_s) for ahead in (False, True)
         }  # fmt: skip
@@ -393,15 +395,16 @@ class WalkingSimulation:
         )
         self._last_dcm_error = dcm_error
         if touchdown is not None and self.contact_hold is not None:
-            touchdown = self._hold_contact(touchdown, t, dcm_error)
+            touchdown = self._hold_contact(touchdown, t, support, dcm_error)
         if self.recovering:
             stance = self.planner.left if support is SupportPhase.LEFT else self.planner.right
             self.push_recovery.update(
                 _PushRecoveryInput(t, pattern, k, support, stance, dcm_error, self.limits)
             )
         now = self._adjusted(body_targets(pattern, k, self.multibody, self._height_offset(t)), t)
-        # The plan's sole heights (before the terrain's and the ground's lifts): where a
-        # swing that touches down early next period is held (contact_hold).
+        # The plan's sole heights now: where a swing that touches down early in the next
+        # period is held (contact_hold; the servos are sent the targets lead samples
+        # ahead, so the hold draws the leg back by the profile's descent over them).
         self._sole_z_now = {side: float(now.soles[side][2]) for side in SIDES}
         now = self._on_ground(now, k)
         out = self._stabilize(t, k, now.soles, support, weights, sensed, com_ref, dcm_error)
@@ -456,21 +459,24 @@ class WalkingSimulation:
                 upcoming[side] = planned.t_touchdown_s
         return self.touchdowns.update(t, support, force, upcoming)
 
-    def _hold_contact(self, touchdown: Touchdown, t: float, dcm_error: np.ndarray) -> Touchdown:
-        """An early touchdown of a swing the push recovery moved, in a sagittal push:
-        its height is held where it touched (:class:`ContactHold`); the touchdown then
-        says so."""
+    def _hold_contact(
+        self, touchdown: Touchdown, t: float, support: SupportPhase, dcm_error: np.ndarray
+    ) -> Touchdown:
+        """An early touchdown of a swing the push recovery moved and the plan still has
+        in the air, in a sagittal push: its height is held where it touched
+        (:class:`ContactHold`); the touchdown then says so."""
         hold = self.contact_hold
         side = touchdown.side
         if (
             hold is None
             or touchdown.timing is not Timing.EARLY
+            or support.supports(side)
             or self.push_recovery.swing_xy(side, t) is None
         ):
             return touchdown
-        support = self.planner.right if side == "left" else self.planner.left
         z_m = self._sole_z_now[side]
-        if not hold.touched_down(side, z_m, dcm_error, support.yaw_rad):
+        stance = self.planner.right if side == "left" else self.planner.left
+        if not hold.touched_down(side, z_m, dcm_error, stance.yaw_rad):
             return touchdown
         return replace(touchdown, held_m=z_m)
 
@@ -568,7 +574,10 @@ class WalkingSimulation:
             t, command, offset, landed=landed, com_state_xy=measured, early=landing_early
         )
         if self.contact_hold is not None and self.contact_hold.side is not None:
-            # A held step has landed: release the hold from here.
+            # A held step has landed: its release starts now, on the loop's clock, so
+            # the servo targets (lead samples ahead) drop by about half the excess at
+            # once (on their own clock, continuous, 7 fewer of the 363 pushes of the
+            # README's eleven-instant grid stood).
             pattern = self.planner.pattern
             self.contact_hold.landed(t, {s: float(_sole_at(pattern, s, t)[2]) for s in SIDES})
         return regeneration
