@@ -7,40 +7,15 @@ from pathlib import Path
 
 import pytest
 
+from tests.sim.push_setting import push_table_scenario
 from walker.frontends.run import run_scenario
 from walker.logs.reader import read_log
-from walker.scenario import load_scenario, parse_scenario
+from walker.scenario import load_scenario
 
 pytestmark = pytest.mark.sim
 
-# The push table's setting (scenarios/sweeps/push_table.toml): a 0.1 s forward push at
-# mid single support of the fourth step of a 0.15 m walk, 42 N s (the table's forward
-# figure was 40 N s without the hold: 42 and 44 fell).
-_PUSH = """
-name = "push_forward_held"
-description = "A 42 N s forward push whose moved swing lands early."
-duration_s = 6.75
-
-[walk]
-max_steps = 12
-
-[[command]]
-t_s = 0.0
-sx_m = 0.15
-sy_m = 0.16
-
-[[push]]
-body = "pelvis"
-force_n = [420.0, 0.0, 0.0]
-t_s = 3.75
-duration_s = 0.1
-
-[stabilizer]
-contact_hold = {hold}
-
-[expect]
-no_fall = true
-"""
+# The push table's setting: 42 N s forward (the table's forward figure was 40 N s
+# without the hold: 42 and 44 fell).
 
 
 @pytest.mark.parametrize("hold", [True, False])
@@ -49,7 +24,12 @@ def test_a_forward_push_is_survived_by_holding_the_early_swing(
 ) -> None:
     """Held where it touched, the early swing carries the robot; driven on down, it
     vaults the body over the leg and the robot falls."""
-    scenario = parse_scenario(_PUSH.format(hold=str(hold).lower()))
+    scenario = push_table_scenario(
+        "push_forward_held",
+        "A 42 N s forward push whose moved swing lands early.",
+        (420.0, 0.0, 0.0),
+        {"contact_hold": hold},
+    )
     log_path = tmp_path / "held.mcap"
     result = run_scenario(scenario, robot=robot, log_path=log_path)
     log = read_log(log_path)

@@ -7,45 +7,25 @@ from pathlib import Path
 
 import pytest
 
+from tests.sim.push_setting import push_table_scenario
 from walker.frontends.run import run_scenario
 from walker.logs.reader import read_log
-from walker.scenario import parse_scenario
 
-# The push table's setting (scenarios/sweeps/push_table.toml): a 0.1 s backward push
-# at mid single support of the fourth step of a 0.15 m walk. 56 N s is beyond what the
-# in-step landing alone captures (the table's 52 N s) but within step timing's (56 N s).
-_PUSH = """
-name = "push_backward_timed"
-description = "A 56 N s backward push beyond the in-step reach."
-duration_s = 6.75
-
-[walk]
-max_steps = 12
-
-[[command]]
-t_s = 0.0
-sx_m = 0.15
-sy_m = 0.16
-
-[[push]]
-body = "pelvis"
-force_n = [-560.0, 0.0, 0.0]
-t_s = 3.75
-duration_s = 0.1
-
-[stabilizer]
-step_timing = {timing}
-
-[expect]
-no_fall = true
-"""
+# The push table's setting: a 0.1 s backward push at mid single support of the fourth
+# step of a 0.15 m walk. 56 N s is beyond what the in-step landing alone captures (the
+# table's 52 N s) but within step timing's (56 N s).
 
 
 @pytest.mark.parametrize("timing", [True, False])
 def test_a_backward_push_beyond_the_reach_is_survived_only_by_landing_earlier(
     robot, tmp_path: Path, timing: bool
 ) -> None:
-    scenario = parse_scenario(_PUSH.format(timing=str(timing).lower()))
+    scenario = push_table_scenario(
+        "push_backward_timed",
+        "A 56 N s backward push beyond the in-step reach.",
+        (-560.0, 0.0, 0.0),
+        {"step_timing": timing},
+    )
     log_path = tmp_path / "timed.mcap"
     result = run_scenario(scenario, robot=robot, log_path=log_path)
     events = [e for e in read_log(log_path).events if e["kind"] == "step_timing"]
