@@ -77,3 +77,29 @@ def test_an_unreachable_swing_orientation_stays_in_the_swing_sole(robot: RobotMo
         sole = d.site_xpos[robot.sole_site["right"]]
         assert np.linalg.norm(sole - soles["right"][:3]) < 1e-4  # the support holds
     assert off_mm[1.0] > 15.0 and off_mm[SWING_ORIENTATION_COST] < 5.0, off_mm
+
+
+def test_a_failed_qp_keeps_the_last_solution_and_is_counted(
+    robot: RobotModel, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """DAQP giving up (exit flag <= 0) does not end the run: that iteration keeps the
+    configuration as it was, the next ones solve again, and the failure is counted."""
+    import walker.control.ik as ik_module
+
+    data = mujoco.MjData(robot.model)
+    robot.reset_home(data)
+    pelvis = data.xpos[robot.pelvis_body].copy()
+    soles = {s: np.array([*data.site_xpos[robot.sole_site[s]], 0.0]) for s in SIDES}
+    soles["left"] = soles["left"] + np.array([0.02, 0.0, 0.03, 0.0])
+    ik = LoopIk(robot, iterations=1, max_extra_iterations=0)
+    ik.reset(data.qpos)
+    before = ik.configuration.q.copy()
+    real_solve = ik_module.daqp.solve
+    monkeypatch.setattr(ik_module.daqp, "solve", lambda *a: (None, None, -1, None))
+    failed = ik.solve(pelvis, 0.0, soles, 0.005)
+    assert ik.failed_solves == 1
+    np.testing.assert_array_equal(ik.configuration.q, before)
+    assert failed.error_m > 0.02  # the target is where it was asked, not reached
+    monkeypatch.setattr(ik_module.daqp, "solve", real_solve)
+    held = ik.solve(pelvis, 0.0, soles, 0.005)
+    assert ik.failed_solves == 1 and held.error_m < failed.error_m

@@ -121,6 +121,8 @@ class LoopIk:
         self._supporting: dict[str, bool] = {side: True for side in SIDES}
         self.extra_iterations = 0
         """Iterations beyond ``iterations`` so far (the cost of holding the targets)."""
+        self.failed_solves = 0
+        """QP solves the solver gave up on so far (each kept the configuration as it was)."""
         self.configuration = mink.Configuration(robot.model)
         data = mujoco.MjData(robot.model)
         robot.reset_home(data)
@@ -263,15 +265,25 @@ class LoopIk:
         )
 
     def _iterate(self, dt_s: float) -> None:
-        """One QP step of mink's, integrated into the configuration."""
+        """One QP step of mink's, integrated into the configuration.
+
+        A QP the solver gives up on (``mink.NoSolutionFound``; seen once, with targets a
+        discarded experiment made jump by centimetres) keeps the configuration as it was
+        for this iteration and is counted in :attr:`failed_solves`, so that the run goes
+        on from the last solution rather than ending in an error.
+        """
         config = self.configuration
-        velocity = (
-            self._solve_daqp(dt_s, DAMPING)
-            if self._direct
-            else mink.solve_ik(
-                config, self.tasks, dt_s, self.solver, damping=DAMPING, limits=self.limits
+        try:
+            velocity = (
+                self._solve_daqp(dt_s, DAMPING)
+                if self._direct
+                else mink.solve_ik(
+                    config, self.tasks, dt_s, self.solver, damping=DAMPING, limits=self.limits
+                )
             )
-        )
+        except mink.NoSolutionFound:
+            self.failed_solves += 1
+            return
         config.integrate_inplace(velocity, dt_s)
 
     def _error(self, pelvis_world: np.ndarray, soles: dict[str, np.ndarray]) -> float:

@@ -79,6 +79,8 @@ class RunResult:
         ik_error_max_mm: Largest IK task error over the run, mm.
         ik_extra_iterations: IK iterations beyond the loop's one a period, taken where
             the error after it exceeded 5 mm (near a stretched leg), over the run.
+        ik_failed_solves: IK QP solves the solver gave up on (each iteration kept the
+            last solution), over the run.
         foot_contacts: Times the soles touched each other (a ``foot_contact`` event).
         retimed_steps: Steps that push recovery landed earlier than planned (a
             ``step_timing`` event each).
@@ -120,6 +122,7 @@ class RunResult:
     foot_contacts: int = 0
     retimed_steps: int = 0
     held_touchdowns: int = 0
+    ik_failed_solves: int = 0
 
     def as_dict(self) -> dict[str, Any]:
         """Plain JSON-ready values; NaN becomes ``None``."""
@@ -362,6 +365,7 @@ def _result(
         touchdowns_early=measured.touchdowns_early,
         touchdowns_late=measured.touchdowns_late,
         ik_extra_iterations=sim.ik.extra_iterations,
+        ik_failed_solves=sim.ik.failed_solves,
         foot_contacts=measured.foot_contacts,
         retimed_steps=tally.retimed_steps,
         held_touchdowns=tally.held_touchdowns,
