@@ -39,7 +39,7 @@ def test_a_sagittal_touchdown_is_held_and_released_after_landing() -> None:
     assert hold.height_m("left", 3.92, 0.0) == 0.0  # the other foot is the plan's
     # Landed on a target at 0: the 18 mm excess decays as exp(-t / RELEASE_S) from then,
     # and a query of an earlier time (none should come) gets the whole excess.
-    hold.landed(3.97, {"left": 0.0, "right": 0.0})
+    hold.landed(3.97, 0.0)
     assert hold.height_m("right", 3.96, 0.0) == pytest.approx(0.018)
     assert hold.height_m("right", 3.97, 0.0) == pytest.approx(0.018)
     t = 3.97 + RELEASE_S
@@ -49,11 +49,11 @@ def test_a_sagittal_touchdown_is_held_and_released_after_landing() -> None:
     assert hold.height_m("right", 3.97 + 50 * RELEASE_S, 0.0) == pytest.approx(0.0, abs=1e-12)
     assert hold.height_m("right", t, 0.0) == pytest.approx(0.018 * math.exp(-1.0))
     # A second regeneration soon after does not restart the release...
-    hold.landed(4.0, {"left": 0.0, "right": 0.0})
+    hold.landed(4.0, 0.0)
     assert hold.height_m("right", t, 0.0) == pytest.approx(0.018 * math.exp(-1.0))
     assert hold.side == "right"
     # ...and one long after forgets it.
-    hold.landed(4.8, {"left": 0.0, "right": 0.0})
+    hold.landed(4.8, 0.0)
     assert hold.side is None
     assert hold.height_m("right", 4.8, 0.0) == 0.0
 
@@ -68,7 +68,7 @@ def test_a_sideways_touchdown_is_not_held() -> None:
 def test_a_landing_above_the_held_height_leaves_no_excess() -> None:
     hold = ContactHold()
     hold.touched_down("left", 0.01, np.array([-0.2, 0.0]), 0.0)
-    hold.landed(4.0, {"left": 0.03, "right": 0.0})  # its target 20 mm above the hold
+    hold.landed(4.0, 0.03)  # its target 20 mm above the hold
     # No excess, not a negative one: the plan's heights at and after the landing.
     assert hold.height_m("left", 4.0, 0.03) == 0.03
     assert hold.height_m("left", 4.0, 0.0) == 0.0

@@ -31,7 +31,6 @@ height.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -104,15 +103,15 @@ class ContactHold:
         self._hold = _Hold(side, z_m)
         return True
 
-    def landed(self, t_s: float, z_landed_m: Mapping[str, float]) -> None:
+    def landed(self, t_s: float, z_landed_m: float) -> None:
         """A regeneration: the held step has landed. Its release starts at ``t_s`` from
-        the excess of the height held over the landed foot's target height
-        (``z_landed_m[side]``, never below 0); a release long run out is forgotten."""
+        the excess of the height held over the held foot's target height there,
+        ``z_landed_m`` (never below 0); a release long run out is forgotten."""
         hold = self._hold
         if hold is None:
             return
         if hold.t_landed_s is None:
-            excess = max(hold.z_m - z_landed_m[hold.side], 0.0)
+            excess = max(hold.z_m - z_landed_m, 0.0)
             self._hold = _Hold(hold.side, hold.z_m, t_s, excess)
         elif t_s - hold.t_landed_s > _FORGET_AFTER * self.release_s:
             self._hold = None

@@ -402,10 +402,11 @@ class WalkingSimulation:
                 _PushRecoveryInput(t, pattern, k, support, stance, dcm_error, self.limits)
             )
         now = self._adjusted(body_targets(pattern, k, self.multibody, self._height_offset(t)), t)
-        # The plan's sole heights now: where a swing that touches down early in the next
-        # period is held (contact_hold; the servos are sent the targets lead samples
-        # ahead, so the hold draws the leg back by the profile's descent over them).
-        self._sole_z_now = {side: float(now.soles[side][2]) for side in SIDES}
+        if self.contact_hold is not None:
+            # The plan's sole heights now: where a swing that touches down early in the
+            # next period is held (the servos are sent the targets lead samples ahead,
+            # so the hold draws the leg back by the profile's descent over them).
+            self._sole_z_now = {side: float(now.soles[side][2]) for side in SIDES}
         now = self._on_ground(now, k)
         out = self._stabilize(t, k, now.soles, support, weights, sensed, com_ref, dcm_error)
         zmp_command = out.zmp_command if out is not None else pattern.zmp_planned[k].copy()
@@ -573,13 +574,13 @@ class WalkingSimulation:
         regeneration = self.planner.regenerate(
             t, command, offset, landed=landed, com_state_xy=measured, early=landing_early
         )
-        if self.contact_hold is not None and self.contact_hold.side is not None:
+        hold = self.contact_hold
+        if hold is not None and hold.side is not None:
             # A held step has landed: its release starts now, on the loop's clock, so
             # the servo targets (lead samples ahead) drop by about half the excess at
             # once (on their own clock, continuous, 7 fewer of the 363 pushes of the
             # README's eleven-instant grid stood).
-            pattern = self.planner.pattern
-            self.contact_hold.landed(t, {s: float(_sole_at(pattern, s, t)[2]) for s in SIDES})
+            hold.landed(t, float(_sole_at(self.planner.pattern, hold.side, t)[2]))
         return regeneration
 
     def _adjusted(self, targets: BodyTargets, t_s: float) -> BodyTargets:
