@@ -216,12 +216,12 @@ def test_terrain_sweeps_vary_their_feature(name: str, key: str, field: str, scal
 
 def test_the_rough_sweep_varies_amplitude_and_seed() -> None:
     sweep = load_sweep(SWEEPS / "terrain_rough.toml")
-    assert len(sweep.cases) == 6 * 3 * 2
+    assert len(sweep.cases) == 6 * 9 * 2
     seen = set()
     for case in sweep.cases:
         (patch,) = parse_scenario(case.text).terrain.features
         seen.add((patch.amplitude_m, patch.seed))
-    assert len(seen) == 18
+    assert len(seen) == 6 * 9
 
 
 def test_a_terrain_key_the_feature_lacks_is_refused(tmp_path: Path) -> None:
