@@ -55,6 +55,7 @@ SELECTION = (
     "tests/sim/test_terrain_walks.py::test_the_stance_refines_the_height_of_a_hidden_step",
     "tests/sim/test_push_sweep.py::test_a_push_raises_the_dcm_gain",
     "tests/sim/test_early_contact_hold.py",
+    "tests/sim/test_late_touchdown_wait.py",
 )
 
 
@@ -271,6 +272,18 @@ MUTATIONS = (
         "    return abs(c * ex + s * ey) > abs(-s * ex + c * ey)",
         "    return abs(c * ex + s * ey) < abs(-s * ex + c * ey)",
         "the contact hold holds sideways pushes and leaves sagittal ones",
+    ),
+    Mutation(
+        "late_touchdown_never_waits", "walker/planning/online.py",
+        "        lead_in = lead_in_s if new_steps else None",
+        "        lead_in = None",
+        "the weight moves onto a foot still in the air at its touchdown",
+    ),
+    Mutation(
+        "late_touchdown_waits_towards_the_fall", SIM,
+        "    return height if away > away_m else None",
+        "    return height if -away > away_m else None",
+        "the weight waits for a late foot the body falls towards, not one it moves away from",
     ),
     Mutation(
         "vertical_ends_travel_the_whole_swing", "walker/planning/swing.py",

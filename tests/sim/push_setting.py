@@ -8,7 +8,10 @@ from walker.scenario import Scenario, parse_scenario
 
 
 def push_table_scenario(
-    name: str, description: str, force_n: tuple[float, float, float], stabilizer: dict[str, bool]
+    name: str,
+    description: str,
+    force_n: tuple[float, float, float],
+    stabilizer: dict[str, bool | float],
 ) -> Scenario:
     """The push table's walk pushed by ``force_n`` (N, world) for 0.1 s at 3.75 s, with
     the ``[stabilizer]`` switches ``stabilizer``."""

@@ -74,6 +74,28 @@ def test_walking_lead_in_is_one_double_support() -> None:
     )
 
 
+def test_a_lengthened_lead_in_delays_every_later_phase_by_its_excess() -> None:
+    """The late touchdown's wait: the first double support lasts ``lead_in_s``, moves the
+    ZMP from where it is to the support foot over that time, and every later phase keeps
+    its duration, shifted by the excess."""
+    left, right = stance_footsteps(width_m=0.16)
+    steps = plan_footsteps(right, [WalkParameters(0.2, 0.16)] * N_STEPS, StepLimits())
+    zmp0 = np.array([0.0, 0.14])  # on the outer edge of the left sole, not at its centre
+    base = build_schedule(0.5, left, right, "right", zmp0, steps, CONFIG)
+    wait = build_schedule(0.5, left, right, "right", zmp0, steps, CONFIG, lead_in_s=0.3)
+    first = wait.phases[0]
+    assert first.kind == "double"
+    assert first.t_end_s - first.t_start_s == pytest.approx(0.3, abs=TIME_TOLERANCE_S)
+    assert first.zmp_start_xy == pytest.approx(zmp0) and first.zmp_end_xy == pytest.approx(right.xy)
+    excess = 0.3 - CONFIG.double_support_s
+    for a, b in zip(base.phases[1:], wait.phases[1:], strict=True):
+        assert b.kind == a.kind
+        assert b.t_start_s - a.t_start_s == pytest.approx(excess, abs=TIME_TOLERANCE_S)
+        assert b.t_end_s - b.t_start_s == pytest.approx(a.t_end_s - a.t_start_s, abs=1e-9)
+    for a, b in zip(base.steps, wait.steps, strict=True):
+        assert b.t_touchdown_s - a.t_touchdown_s == pytest.approx(excess, abs=TIME_TOLERANCE_S)
+
+
 def test_the_landed_foot_must_support_the_next_step() -> None:
     left, right = stance_footsteps()
     steps = plan_footsteps(right, [WalkParameters(0.2)], StepLimits())  # left swings

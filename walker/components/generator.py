@@ -69,6 +69,10 @@ class PatternRequest:
         com_before_xy: The CoM one sample before ``t_s``, shape (2,), m; ``None`` at rest.
         limits: The robot's step limits: its soles and their clearance, which every
             swing keeps from the support sole (``None``: the swing is not checked).
+        lead_in_s: The first double support's duration, when not the walk's
+            ``double_support_s``: the loop lengthens it while the foot that landed is
+            still in the air (``[stabilizer] late_touchdown_wait_s``); ``None``
+            otherwise. A generator that cannot honour it plans its own.
     """
 
     t_s: float
@@ -81,6 +85,7 @@ class PatternRequest:
     com_next_xy: np.ndarray
     com_before_xy: np.ndarray | None
     limits: StepLimits | None = None
+    lead_in_s: float | None = None
 
 
 @runtime_checkable

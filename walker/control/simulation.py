@@ -59,11 +59,17 @@ from walker.control.targets import (
     support_weights,
 )
 from walker.control.terrain_targets import KnownTerrainTargets, swing_bounds_by_side
-from walker.control.touchdown import Timing, Touchdown, TouchdownDetector
+from walker.control.touchdown import TOUCHDOWN_FORCE_N, Timing, Touchdown, TouchdownDetector
 from walker.errors import ConfigError
 from walker.model import COM_SENSOR, COM_VEL_SENSOR, FEET_CONTACT_SENSOR, SIDES, RobotModel
 from walker.planning.config import WalkConfig
-from walker.planning.footsteps import Side, StepLimits, WalkParameters, stance_footsteps
+from walker.planning.footsteps import (
+    Footstep,
+    Side,
+    StepLimits,
+    WalkParameters,
+    stance_footsteps,
+)
 from walker.planning.geometry import support_polygon
 from walker.planning.online import OnlinePlanner, Regeneration
 from walker.planning.pattern import Pattern
@@ -73,6 +79,9 @@ RESTART_OFFSET_M = 0.04
 CoM state at its touchdown (smaller moves keep the plan's continuity), m."""
 SETTLE_S = 0.3
 """The soles settle into the compliant contact for this long before the clock starts, s."""
+LATE_HEIGHT_M = 0.02
+"""A sole still this far above its landing at its planned touchdown, unloaded, is late
+(:func:`late_landing`), m."""
 
 
 @dataclass(frozen=True)
@@ -129,6 +138,48 @@ def _sole_at(pattern: Pattern, side: str, t_s: float) -> np.ndarray:
     k = min(int(u), len(feet) - 2)
     w = u - k
     return (1.0 - w) * feet[k] + w * feet[k + 1]
+
+
+def late_landing(
+    sole_z_m: float,
+    landing_z_m: float,
+    force_n: float,
+    dcm_error_xy: np.ndarray,
+    landing_xy: np.ndarray,
+    support_xy: np.ndarray,
+    away_m: float,
+) -> float | None:
+    """How high a foot due to land now still is, when the weight must wait for it.
+
+    It must when the sole is more than :data:`LATE_HEIGHT_M` above its landing, carries
+    less than the touchdown detector's load, and the DCM error points from the landing
+    towards the support foot by more than ``away_m``: the body moves away from the late
+    foot. A push towards the support foot does that: the robot rolls over that sole's
+    outer edge and lifts the swing foot it carries, while the support sole alone can
+    still hold the DCM. Where the body falls towards the late foot instead, the foot is
+    about to land, and waiting would leave the weight behind it.
+
+    Args:
+        sole_z_m: The sole's measured height, m.
+        landing_z_m: The plan's height of that sole at its touchdown, m.
+        force_n: Its F/T normal force, N.
+        dcm_error_xy: Measured minus planned DCM, shape (2,), m.
+        landing_xy: Where the foot lands, shape (2,), m.
+        support_xy: The other (support) sole, shape (2,), m.
+        away_m: The least DCM error away from the landing, m.
+
+    Returns:
+        The sole's height above its landing, m, or ``None`` (land as planned).
+    """
+    height = sole_z_m - landing_z_m
+    if height <= LATE_HEIGHT_M or force_n >= TOUCHDOWN_FORCE_N:
+        return None
+    towards = np.asarray(support_xy, dtype=float) - np.asarray(landing_xy, dtype=float)
+    norm = float(np.hypot(towards[0], towards[1]))
+    if norm < 1e-9:
+        return None
+    away = (float(dcm_error_xy[0]) * towards[0] + float(dcm_error_xy[1]) * towards[1]) / norm
+    return height if away > away_m else None
 
 
 def robot_step_limits(robot: RobotModel, stance_width_m: float | None = None) -> StepLimits:
@@ -566,14 +617,23 @@ class WalkingSimulation:
         moved_m = 0.0
         if landed is not None and steps:
             moved_m = float(np.hypot(*(landed.xy - steps[0].step.xy)))
-        if (moved_m > RESTART_OFFSET_M or landing_early) and self._sensed is not None:
-            # The step was moved, or landed early, to absorb a push: plan on from the
-            # measured state.
+        late_m = None if landing_early else self._late(t, landed)
+        zmp_now = None
+        if (moved_m > RESTART_OFFSET_M or landing_early or late_m is not None) and (
+            self._sensed is not None
+        ):
+            # The step was moved, or landed early, to absorb a push, or the weight waits
+            # for it: plan on from the measured state.
             measured = (self._sensed.p_world_com, self._sensed.v_world_com)
             self._restart_reference = True
+            if late_m is not None:
+                zmp_now = self._sensed.measurement.zmp_contact
         regeneration = self.planner.regenerate(
-            t, command, offset, landed=landed, com_state_xy=measured, early=landing_early
-        )
+            t, command, offset, landed=landed, com_state_xy=measured, early=landing_early,
+            late_height_m=late_m,
+            lead_in_s=None if late_m is None else self.gains.late_touchdown_wait_s,
+            zmp_now_xy=zmp_now,
+        )  # fmt: skip
         hold = self.contact_hold
         if hold is not None and hold.side is not None:
             # A held step has landed: its release starts now, on the loop's clock, so
@@ -582,6 +642,35 @@ class WalkingSimulation:
             # README's eleven-instant grid stood).
             hold.landed(t, float(_sole_at(self.planner.pattern, hold.side, t)[2]))
         return regeneration
+
+    def _late(self, t: float, landed: Footstep | None) -> float | None:
+        """:func:`late_landing` for the step landing on the plan at ``t``, when the
+        weight may wait (closed loop, ``late_touchdown_wait_s`` > 0, the ground
+        adaptation off: with it, a late sole searches down onto the ground)."""
+        steps = self.planner.pattern.schedule.steps
+        wait_s = self.gains.late_touchdown_wait_s
+        if self.stabilizer is None or self.ground is not None or wait_s <= 0.0:
+            return None
+        if not (self.planner.walking and steps and self._sensed is not None):
+            return None
+        if abs(steps[0].t_touchdown_s - t) > 0.5 * self.walk.dt_s:
+            return None
+        step = steps[0].step if landed is None or landed.side != steps[0].step.side else landed
+        side = step.side
+        support = self.planner.right if side == "left" else self.planner.left
+        landing_z = float(_sole_at(self.planner.pattern, side, t)[2])
+        if self.known_terrain is not None:
+            # The plan's soles are on the floor; the loop lifts them onto the terrain.
+            landing_z += float(self.known_terrain.terrain.height_m(step.x_m, step.y_m))
+        return late_landing(
+            float(self.data.site_xpos[self.robot.sole_site[side], 2]),
+            landing_z,
+            self._sensed.measurement.feet[side].ft_normal_force_n,
+            self._last_dcm_error,
+            step.xy,
+            support.xy,
+            self.gains.ankle_reach_m,
+        )
 
     def _adjusted(self, targets: BodyTargets, t_s: float) -> BodyTargets:
         """The targets with the swing foot on its adjusted path (push recovery), if any:

@@ -98,6 +98,12 @@ class StabilizerGains:
         contact_hold: Stop the descent of a moved swing that touches down early in a
             sagittal push (:mod:`walker.control.contact_hold`; on the push table it
             raises the forward and backward tolerances, see the README).
+        late_touchdown_wait_s: When the foot that lands is still in the air at its
+            planned touchdown while the body moves away from it (the loop's
+            :func:`~walker.control.simulation.late_landing`), the weight waits: the
+            next pattern starts from the measured CoM and ZMP and its first double
+            support lasts this long instead of the walk's; 0 turns it off. On the push
+            table it raises the tolerance towards the support foot, see the README.
         force_difference: Enable the foot force difference control.
         force_damping_ns_m: D_z, N s/m.
         force_return_time_s: T_z.
@@ -127,6 +133,7 @@ class StabilizerGains:
     min_time_to_touchdown_s: float = 0.15
     retime_horizon_s: float = 0.4
     contact_hold: bool = True
+    late_touchdown_wait_s: float = 0.3
     force_difference: bool = True
     force_damping_ns_m: float = 6.0e4
     force_return_time_s: float = 0.3
@@ -148,7 +155,10 @@ class StabilizerGains:
             "retime_horizon_s",
         ):  # fmt: skip
             check_range(name, getattr(self, name), 0.0, low_open=True)
-        for name in ("polygon_margin_m", "max_step_offset_m", "max_height_offset_m"):
+        for name in (
+            "polygon_margin_m", "max_step_offset_m", "max_height_offset_m",
+            "late_touchdown_wait_s",
+        ):  # fmt: skip
             check_range(name, getattr(self, name), 0.0)
 
     def dcm_gain_at(self, error_m: float) -> float:

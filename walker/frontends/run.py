@@ -86,6 +86,9 @@ class RunResult:
             ``step_timing`` event each).
         held_touchdowns: Early touchdowns of a moved swing whose descent was held
             (:mod:`walker.control.contact_hold`; their ``touchdown`` events say so).
+        waited_touchdowns: Steps whose foot was still in the air at its touchdown,
+            where the weight waited for it (``[stabilizer] late_touchdown_wait_s``; a
+            ``step_timing`` event each).
         regeneration_ms_median: Median wall time of a pattern regeneration, ms.
         log: The MCAP log written.
         expectations: The checked ``[expect]`` entries.
@@ -123,6 +126,7 @@ class RunResult:
     retimed_steps: int = 0
     held_touchdowns: int = 0
     ik_failed_solves: int = 0
+    waited_touchdowns: int = 0
 
     def as_dict(self) -> dict[str, Any]:
         """Plain JSON-ready values; NaN becomes ``None``."""
@@ -144,6 +148,7 @@ class _Tally:
         self.ik_error_max_m = 0.0
         self.retimed_steps = 0
         self.held_touchdowns = 0
+        self.waited_touchdowns = 0
 
     def command(self, t_s: float, command: WalkParameters | None) -> None:
         """Nothing to keep."""
@@ -164,6 +169,8 @@ class _Tally:
                 self.steps += 1
             if regeneration.planned_touchdown_s is not None:
                 self.retimed_steps += 1
+            if regeneration.late_height_m is not None:
+                self.waited_touchdowns += 1
             offset = float(np.linalg.norm(regeneration.step_offset_xy))
             self.max_step_offset_m = max(self.max_step_offset_m, offset)
 
@@ -369,4 +376,5 @@ def _result(
         foot_contacts=measured.foot_contacts,
         retimed_steps=tally.retimed_steps,
         held_touchdowns=tally.held_touchdowns,
+        waited_touchdowns=tally.waited_touchdowns,
     )

@@ -262,6 +262,15 @@ class EpisodeLog:
                     f"{regeneration.landed.side} landed at {regeneration.t_s:.3f} s instead "
                     f"of {planned_s:.3f} s ({planned_s - regeneration.t_s:.3f} s early)",
                 )
+            late_m = regeneration.late_height_m
+            if late_m is not None and regeneration.landed is not None:
+                w.event(
+                    regeneration.t_s,
+                    "step_timing",
+                    f"{regeneration.landed.side} still {1e3 * late_m:.0f} mm above its "
+                    f"landing at {regeneration.t_s:.3f} s: the weight waits "
+                    f"{regeneration.lead_in_s:.2f} s",
+                )
             w.event(
                 regeneration.t_s,
                 "regenerate",

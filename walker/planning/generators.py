@@ -34,7 +34,14 @@ class CartTableGenerator:
         """The tridiagonal solve of the request's horizon, then the correction."""
         r = request
         schedule = build_schedule(
-            r.t_s, r.left, r.right, r.landed, r.zmp_now_xy, list(r.steps), self.config
+            r.t_s,
+            r.left,
+            r.right,
+            r.landed,
+            r.zmp_now_xy,
+            list(r.steps),
+            self.config,
+            r.lead_in_s,
         )
         sampled = sample_schedule(schedule, self.config, r.limits)
         pattern, solver = solve_pattern(
@@ -58,11 +65,14 @@ class LipGenerator:
         self.transitions = CartTableGenerator(None, GeneratorContext(context.config, None))
 
     def solve(self, request: PatternRequest) -> Pattern:
-        """The pendulum's horizon, or the uncorrected cart-table one for transitions."""
+        """The pendulum's horizon, or the uncorrected cart-table one for transitions
+        and for a lengthened first double support (the pendulum's primitives assume the
+        walk's own)."""
         r = request
-        if r.landed is not None and lip.uses_pendulum(r.landed, list(r.steps)):
+        landed = r.landed if r.lead_in_s is None else None
+        if landed is not None and lip.uses_pendulum(landed, list(r.steps)):
             return lip.solve_lip_pattern(
-                r.t_s, r.left, r.right, r.landed, r.zmp_now_xy, list(r.steps), self.config,
+                r.t_s, r.left, r.right, landed, r.zmp_now_xy, list(r.steps), self.config,
                 r.com_now_xy, r.com_next_xy, r.com_before_xy,
             )  # fmt: skip
         return self.transitions.solve(r)

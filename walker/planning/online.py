@@ -64,6 +64,11 @@ class Regeneration:
     clips: tuple[StepClip, ...] = ()
     planned_touchdown_s: float | None = None
     """When the step that landed now was planned to land, if it landed earlier."""
+    late_height_m: float | None = None
+    """How high the sole that landed now (on the plan) still was above its landing, if
+    the weight waited for it (a lengthened first double support), m."""
+    lead_in_s: float | None = None
+    """That first double support's duration, when lengthened, s."""
 
 
 def _with_rate_clip(
@@ -243,6 +248,9 @@ class OnlinePlanner:
         landed: Footstep | None = None,
         com_state_xy: tuple[np.ndarray, np.ndarray] | None = None,
         early: bool = False,
+        late_height_m: float | None = None,
+        lead_in_s: float | None = None,
+        zmp_now_xy: np.ndarray | None = None,
     ) -> Regeneration:
         """Land the executing step (if any) and plan three new steps from ``t_s``.
 
@@ -256,6 +264,12 @@ class OnlinePlanner:
                 the new pattern from, after a push; ``None``: the executing pattern's.
             early: The executing step lands now, before its planned touchdown (push
                 recovery's step timing).
+            late_height_m: The executing step's sole is still this high above its
+                landing (recorded; with ``lead_in_s``).
+            lead_in_s: The first double support's duration instead of the walk's: the
+                weight waits for a foot still in the air.
+            zmp_now_xy: The ZMP to start the new pattern's first double support from;
+                ``None``: the executing pattern's.
 
         Returns:
             The regeneration record; ``self.pattern`` is the new pattern.
@@ -301,14 +315,16 @@ class OnlinePlanner:
                 position + velocity * dt,
                 position - velocity * dt,
             )
-        self.pattern = self._solve(
-            t_s, new_steps, com_now, com_next, old.zmp_planned[k], com_before
-        )
+        zmp_now = old.zmp_planned[k] if zmp_now_xy is None else np.asarray(zmp_now_xy)
+        lead_in = lead_in_s if new_steps else None
+        self.pattern = self._solve(t_s, new_steps, com_now, com_next, zmp_now, com_before, lead_in)
         total_ms = 1e3 * (time.perf_counter() - start)
         offset = np.zeros(2) if step_offset_xy is None else np.asarray(step_offset_xy)
+        waited = late_height_m if lead_in is not None else None
         return Regeneration(
-            t_s, self.pattern, command, landed_step, offset, total_ms, self._clips, planned_s
-        )
+            t_s, self.pattern, command, landed_step, offset, total_ms, self._clips, planned_s,
+            waited, lead_in,
+        )  # fmt: skip
 
     def _solve(
         self,
@@ -318,6 +334,7 @@ class OnlinePlanner:
         com_next: np.ndarray,
         zmp_now: np.ndarray,
         com_before: np.ndarray | None = None,
+        lead_in_s: float | None = None,
     ) -> Pattern:
         # Setting off again right after a stop step landed: the CoM is on its way to
         # between the feet, so the first step gets the initial double support, as from
@@ -335,5 +352,6 @@ class OnlinePlanner:
                 com_next,
                 com_before,
                 self.limits,
+                lead_in_s,
             )  # fmt: skip
         )

@@ -87,6 +87,7 @@ def build_schedule(
     zmp_start_xy: np.ndarray,
     steps: list[Footstep],
     config: WalkConfig,
+    lead_in_s: float | None = None,
 ) -> Schedule:
     """Phases from now to the end of the horizon.
 
@@ -100,6 +101,9 @@ def build_schedule(
         steps: Future footsteps, feet alternating; the first must be the foot that is
             not ``landed``.
         config: Walk timing.
+        lead_in_s: The first double support's duration instead of the config's
+            (``double_support_s`` walking, ``initial_double_support_s`` standing):
+            the loop's wait for a foot still in the air at its touchdown.
 
     Returns:
         The schedule, ending with a double-support tail of ``config.tail_s``.
@@ -120,6 +124,8 @@ def build_schedule(
         if landed is not None and landed != first_support:
             raise ValueError(f"the foot that landed ({landed}) must support the next step")
         lead_in = config.double_support_s if landed is not None else config.initial_double_support_s
+        if lead_in_s is not None:
+            lead_in = lead_in_s
         add_double(lead_in, _feet(left, right, first_support).xy)
         for step in steps:
             support = other_side(step.side)

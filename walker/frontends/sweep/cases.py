@@ -17,7 +17,7 @@ METRIC_COLUMNS = (
     "ft_zmp_rms_mm", "distance_m", "distance_planned_m", "distance_error_ratio",
     "max_step_offset_m", "ik_error_max_mm", "regeneration_ms_median", "wall_time_s",
     "case_wall_s", "foot_contacts", "ik_extra_iterations", "retimed_steps",
-    "held_touchdowns", "ik_failed_solves",
+    "held_touchdowns", "ik_failed_solves", "waited_touchdowns",
 )  # fmt: skip
 """Float columns of a row (NaN where a case gave nothing to measure)."""
 TIMING_COLUMNS = ("wall_time_s", "case_wall_s", "regeneration_ms_median", "log")
