@@ -25,6 +25,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 TIMEOUT_S = 180.0
+MUTATION_LIST_TEST = "tests/unit/test_mutation_list.py"
 
 SELECTION = (
     "tests/unit",
@@ -352,7 +353,12 @@ def _run_selection(tree: Path, selection: tuple[str, ...]) -> tuple[bool, float,
     )  # fmt: skip
     if not check.stdout.strip().startswith(str(tree)):
         raise SystemExit(f"walker imports from {check.stdout.strip()}, not from {tree}")
-    cmd = [sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", *selection]
+    # The mutation list's own check reads the tree: in a mutated one the mutation's
+    # fragment is gone, so that test would kill every mutant. It runs in the suite.
+    cmd = [
+        sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider",
+        f"--ignore={MUTATION_LIST_TEST}", *selection,
+    ]  # fmt: skip
     start = time.perf_counter()
     try:
         proc = subprocess.run(

@@ -5,9 +5,11 @@ unnoticed, until this check)."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
-from tests.mutations import MUTATIONS, ROOT, SELECTION, Mutation
+from tests.mutations import MUTATION_LIST_TEST, MUTATIONS, ROOT, SELECTION, Mutation
 
 
 @pytest.mark.parametrize("mutation", MUTATIONS, ids=lambda m: m.name)
@@ -24,3 +26,10 @@ def test_the_selection_names_existing_tests() -> None:
         if name:
             function = name.split("[")[0]
             assert f"def {function}(" in (ROOT / path).read_text(), item
+
+
+def test_mutated_trees_leave_this_check_out() -> None:
+    """In a mutated tree the mutation's fragment is gone, so the check above fails for
+    every mutant: the mutation runs ignore this file (by this name), or every mutant
+    would be "killed" whatever the controller's tests say."""
+    assert (ROOT / MUTATION_LIST_TEST).resolve() == Path(__file__).resolve()
