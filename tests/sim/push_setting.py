@@ -4,6 +4,12 @@ walk (the fourth step stands on the left foot), 12 steps, 6.75 s, no fall expect
 
 from __future__ import annotations
 
+from pathlib import Path
+from typing import Any
+
+from walker.frontends.run import RunResult, run_scenario
+from walker.logs.reader import read_log
+from walker.model import RobotModel
 from walker.scenario import Scenario, parse_scenario
 
 
@@ -44,3 +50,20 @@ duration_s = 0.1
 no_fall = true
 """
     )
+
+
+def run_pushed(
+    robot: RobotModel,
+    log_path: Path,
+    force_n: tuple[float, float, float],
+    stabilizer: dict[str, bool | float],
+    kind: str,
+) -> tuple[RunResult, Any, list[str]]:
+    """:func:`push_table_scenario` run and logged: its result, its log read back, and the
+    details of the log's ``kind`` events."""
+    scenario = push_table_scenario(
+        log_path.stem, f"The push table's walk pushed by {force_n} N.", force_n, stabilizer
+    )
+    result = run_scenario(scenario, robot=robot, log_path=log_path)
+    log = read_log(log_path)
+    return result, log, [e["detail"] for e in log.events if e["kind"] == kind]

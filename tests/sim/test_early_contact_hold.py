@@ -7,9 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from tests.sim.push_setting import push_table_scenario
+from tests.sim.push_setting import run_pushed
 from walker.frontends.run import run_scenario
-from walker.logs.reader import read_log
 from walker.scenario import load_scenario
 
 pytestmark = pytest.mark.sim
@@ -24,16 +23,9 @@ def test_a_forward_push_is_survived_by_holding_the_early_swing(
 ) -> None:
     """Held where it touched, the early swing carries the robot; driven on down, it
     vaults the body over the leg and the robot falls."""
-    scenario = push_table_scenario(
-        "push_forward_held",
-        "A 42 N s forward push whose moved swing lands early.",
-        (420.0, 0.0, 0.0),
-        {"contact_hold": hold},
+    result, log, details = run_pushed(
+        robot, tmp_path / "held.mcap", (420.0, 0.0, 0.0), {"contact_hold": hold}, "touchdown"
     )
-    log_path = tmp_path / "held.mcap"
-    result = run_scenario(scenario, robot=robot, log_path=log_path)
-    log = read_log(log_path)
-    details = [e["detail"] for e in log.events if e["kind"] == "touchdown"]
     held = [d for d in details if "descent held at" in d]
     assert result.fell is not hold
     # The vault: in the 0.3 s after the early touchdown the CoM rises 63 mm when the

@@ -8,9 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from tests.sim.push_setting import push_table_scenario
+from tests.sim.push_setting import run_pushed
 from walker.frontends.run import run_scenario
-from walker.logs.reader import read_log
 
 pytestmark = pytest.mark.sim
 
@@ -25,18 +24,11 @@ def test_a_push_towards_the_support_foot_waits_for_the_lifted_swing(
 ) -> None:
     """With the wait the robot stands; without it the plan moves the weight onto the
     hanging foot and lifts the support foot, and the robot falls."""
-    scenario = push_table_scenario(
-        "push_support_side_late",
-        "A 28 N s push towards the support foot that leaves the swing foot hanging.",
-        (0.0, 280.0, 0.0),
-        {"late_touchdown_wait_s": wait_s},
-    )
-    log_path = tmp_path / "late.mcap"
-    result = run_scenario(scenario, robot=robot, log_path=log_path)
-    log = read_log(log_path)
-    waits = [
-        e["detail"] for e in log.events if e["kind"] == "step_timing" and "waits" in e["detail"]
-    ]
+    result, log, timings = run_pushed(
+        robot, tmp_path / "late.mcap", (0.0, 280.0, 0.0),
+        {"late_touchdown_wait_s": wait_s}, "step_timing",
+    )  # fmt: skip
+    waits = [d for d in timings if "waits" in d]
     assert result.fell is (wait_s == 0.0)
     after = [s for s in log.states if TOUCHDOWN_S - 1e-9 <= s["t"] < TOUCHDOWN_S + 0.5]
     # The first period the plan stands on the right foot alone (the left lifts off).

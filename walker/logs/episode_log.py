@@ -39,6 +39,7 @@ from walker.logs.writer import McapLogWriter
 from walker.model import SIDES, RobotModel
 from walker.planning.footsteps import StepClip, WalkParameters
 from walker.planning.geometry import support_polygon
+from walker.planning.online import Regeneration
 from walker.planning.pattern import Pattern
 from walker.planning.schedule import PlannedStep
 
@@ -80,6 +81,27 @@ def describe_push(push: Push) -> str:
     """The detail of a ``push`` event."""
     force = ", ".join(f"{f:g}" for f in push.force_n)
     return f"{push.body} [{force}] N for {push.duration_s:g} s"
+
+
+def step_timing_detail(regeneration: Regeneration) -> str | None:
+    """The ``step_timing`` event of a regeneration: the step that landed came down
+    earlier than planned (push recovery), or the weight waited for it, still in the air
+    at its touchdown; ``None`` for neither."""
+    r, landed = regeneration, regeneration.landed
+    if landed is None:
+        return None
+    if r.planned_touchdown_s is not None:
+        planned_s = r.planned_touchdown_s
+        return (
+            f"{landed.side} landed at {r.t_s:.3f} s instead of {planned_s:.3f} s "
+            f"({planned_s - r.t_s:.3f} s early)"
+        )
+    if r.late_height_m is not None and r.lead_in_s is not None:
+        return (
+            f"{landed.side} still {1e3 * r.late_height_m:.0f} mm above its landing at "
+            f"{r.t_s:.3f} s: the weight waits {r.lead_in_s:.2f} s"
+        )
+    return None
 
 
 def footstep_records(planned: Sequence[PlannedStep]) -> list[dict[str, Any]]:
@@ -254,23 +276,9 @@ class EpisodeLog:
             w.footsteps(regeneration.t_s, steps, regeneration.total_ms)
             for clip in regeneration.clips:
                 w.event(regeneration.t_s, "clip", describe_clip(clip))
-            planned_s = regeneration.planned_touchdown_s
-            if planned_s is not None and regeneration.landed is not None:
-                w.event(
-                    regeneration.t_s,
-                    "step_timing",
-                    f"{regeneration.landed.side} landed at {regeneration.t_s:.3f} s instead "
-                    f"of {planned_s:.3f} s ({planned_s - regeneration.t_s:.3f} s early)",
-                )
-            late_m = regeneration.late_height_m
-            if late_m is not None and regeneration.landed is not None:
-                w.event(
-                    regeneration.t_s,
-                    "step_timing",
-                    f"{regeneration.landed.side} still {1e3 * late_m:.0f} mm above its "
-                    f"landing at {regeneration.t_s:.3f} s: the weight waits "
-                    f"{regeneration.lead_in_s:.2f} s",
-                )
+            timing = step_timing_detail(regeneration)
+            if timing is not None:
+                w.event(regeneration.t_s, "step_timing", timing)
             w.event(
                 regeneration.t_s,
                 "regenerate",
