@@ -102,7 +102,7 @@ class StabilizerGains:
             planned touchdown while the body moves away from it (the loop's
             :func:`~walker.control.simulation.late_landing`), the weight waits: the
             next pattern starts from the measured CoM and ZMP and its first double
-            support lasts this long instead of the walk's; 0 turns it off. On the push
+            support lasts this long (at least the walk's own); 0 turns it off. On the push
             table it raises the tolerance towards the support foot, see the README.
         force_difference: Enable the foot force difference control.
         force_damping_ns_m: D_z, N s/m.
