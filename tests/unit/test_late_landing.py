@@ -56,6 +56,13 @@ def test_no_wait_unless_the_body_moves_away_from_the_late_foot(
     assert late(0.024, 0.0, dcm) is None
 
 
+def test_the_error_is_resolved_along_the_line_from_the_landing_to_the_support_foot() -> None:
+    # The landing is 0.15 m ahead of the support foot: a backward error points away from
+    # it too (0.3 m back resolves to 0.205 m away), a forward one towards it.
+    assert late(0.024, 0.0, (-0.3, 0.0)) == pytest.approx(0.024)
+    assert late(0.024, 0.0, (0.3, 0.0)) is None
+
+
 def test_the_least_error_away_is_the_ankles_reach() -> None:
     # The error is resolved along the line from the landing to the support foot.
     towards = (SUPPORT - LANDING) / np.linalg.norm(SUPPORT - LANDING)

@@ -75,9 +75,9 @@ def test_walking_lead_in_is_one_double_support() -> None:
 
 
 def test_a_lengthened_lead_in_delays_every_later_phase_by_its_excess() -> None:
-    """The late touchdown's wait: the first double support lasts ``lead_in_s``, moves the
-    ZMP from where it is to the support foot over that time, and every later phase keeps
-    its duration, shifted by the excess."""
+    """The late touchdown's wait: the first double support lasts ``lead_in_s`` and moves
+    the ZMP from where it is to the foot that landed (the next step's support) over
+    that time; every later phase keeps its duration, shifted by the excess."""
     left, right = stance_footsteps(width_m=0.16)
     steps = plan_footsteps(right, [WalkParameters(0.2, 0.16)] * N_STEPS, StepLimits())
     zmp0 = np.array([0.0, 0.14])  # on the outer edge of the left sole, not at its centre
@@ -94,6 +94,20 @@ def test_a_lengthened_lead_in_delays_every_later_phase_by_its_excess() -> None:
         assert b.t_end_s - b.t_start_s == pytest.approx(a.t_end_s - a.t_start_s, abs=1e-9)
     for a, b in zip(base.steps, wait.steps, strict=True):
         assert b.t_touchdown_s - a.t_touchdown_s == pytest.approx(excess, abs=TIME_TOLERANCE_S)
+
+
+def test_a_lead_in_never_shortens_the_first_double_support() -> None:
+    # Setting off from standing the lead-in is the initial double support (1 s): a
+    # wait of 0.3 s leaves it as it is, as a wait below the walk's 0.1 s does walking.
+    left, right = stance_footsteps(width_m=0.16)
+    steps = plan_footsteps(right, [WalkParameters(0.2, 0.16)], StepLimits())
+    for landed, lead_in, expected in (
+        (None, 0.3, CONFIG.initial_double_support_s),
+        ("right", 0.05, CONFIG.double_support_s),
+    ):
+        zmp0 = midpoint(left, right)
+        first = build_schedule(0.0, left, right, landed, zmp0, steps, CONFIG, lead_in).phases[0]
+        assert first.t_end_s - first.t_start_s == pytest.approx(expected, abs=TIME_TOLERANCE_S)
 
 
 def test_the_landed_foot_must_support_the_next_step() -> None:

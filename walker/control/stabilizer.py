@@ -102,8 +102,9 @@ class StabilizerGains:
             planned touchdown while the body moves away from it (the loop's
             :func:`~walker.control.simulation.late_landing`), the weight waits: the
             next pattern starts from the measured CoM and ZMP and its first double
-            support lasts this long (at least the walk's own); 0 turns it off. On the push
-            table it raises the tolerance towards the support foot, see the README.
+            support lasts this long (at least the walk's own); 0 turns it off. Closed
+            loop and without ``touchdown_adaptation`` only. On the push table it
+            raises the tolerance towards the support foot, see the README.
         force_difference: Enable the foot force difference control.
         force_damping_ns_m: D_z, N s/m.
         force_return_time_s: T_z.

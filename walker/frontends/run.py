@@ -86,9 +86,9 @@ class RunResult:
             ``step_timing`` event each).
         held_touchdowns: Early touchdowns of a moved swing whose descent was held
             (:mod:`walker.control.contact_hold`; their ``touchdown`` events say so).
-        waited_touchdowns: Steps whose foot was still in the air at its touchdown,
-            where the weight waited for it (``[stabilizer] late_touchdown_wait_s``; a
-            ``step_timing`` event each).
+        waited_touchdowns: Steps whose foot was still in the air at its touchdown with
+            the body moving away from it: the plan restarted from the measured state and
+            waited (``[stabilizer] late_touchdown_wait_s``; a ``step_timing`` event each).
         regeneration_ms_median: Median wall time of a pattern regeneration, ms.
         log: The MCAP log written.
         expectations: The checked ``[expect]`` entries.

@@ -96,11 +96,12 @@ def step_timing_detail(regeneration: Regeneration) -> str | None:
             f"{landed.side} landed at {r.t_s:.3f} s instead of {planned_s:.3f} s "
             f"({planned_s - r.t_s:.3f} s early)"
         )
-    if r.late_height_m is not None and r.lead_in_s is not None:
-        return (
-            f"{landed.side} still {1e3 * r.late_height_m:.0f} mm above its landing at "
-            f"{r.t_s:.3f} s: the weight waits {r.lead_in_s:.2f} s"
-        )
+    if r.late_height_m is not None:
+        height_mm = 1e3 * r.late_height_m
+        late = f"{landed.side} still {height_mm:.0f} mm above its landing at {r.t_s:.3f} s"
+        if r.lead_in_s is None:
+            return f"{late}: the walk stops from the measured state"
+        return f"{late}: the weight waits {r.lead_in_s:.2f} s"
     return None
 
 

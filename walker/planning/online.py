@@ -65,10 +65,11 @@ class Regeneration:
     planned_touchdown_s: float | None = None
     """When the step that landed now was planned to land, if it landed earlier."""
     late_height_m: float | None = None
-    """How high the sole that landed now (on the plan) still was above its landing, if
-    the weight waited for it (a lengthened first double support), m."""
+    """How high the sole that landed now (on the plan) still was above its landing, when
+    the loop judged it late (the pattern restarts from the measured state), m."""
     lead_in_s: float | None = None
-    """That first double support's duration, when lengthened, s."""
+    """The first double support's requested duration then; ``None`` when no step
+    follows (the walk stops), s."""
 
 
 def _with_rate_clip(
@@ -320,10 +321,9 @@ class OnlinePlanner:
         self.pattern = self._solve(t_s, new_steps, com_now, com_next, zmp_now, com_before, lead_in)
         total_ms = 1e3 * (time.perf_counter() - start)
         offset = np.zeros(2) if step_offset_xy is None else np.asarray(step_offset_xy)
-        waited = late_height_m if lead_in is not None else None
         return Regeneration(
             t_s, self.pattern, command, landed_step, offset, total_ms, self._clips, planned_s,
-            waited, lead_in,
+            late_height_m, lead_in,
         )  # fmt: skip
 
     def _solve(

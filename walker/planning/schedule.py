@@ -101,9 +101,9 @@ def build_schedule(
         steps: Future footsteps, feet alternating; the first must be the foot that is
             not ``landed``.
         config: Walk timing.
-        lead_in_s: The first double support's duration instead of the config's
-            (``double_support_s`` walking, ``initial_double_support_s`` standing):
-            the loop's wait for a foot still in the air at its touchdown.
+        lead_in_s: Lengthen the first double support to this (never shorten it below
+            the config's ``double_support_s`` walking, ``initial_double_support_s``
+            standing): the loop's wait for a foot still in the air at its touchdown.
 
     Returns:
         The schedule, ending with a double-support tail of ``config.tail_s``.
@@ -125,7 +125,7 @@ def build_schedule(
             raise ValueError(f"the foot that landed ({landed}) must support the next step")
         lead_in = config.double_support_s if landed is not None else config.initial_double_support_s
         if lead_in_s is not None:
-            lead_in = lead_in_s
+            lead_in = max(lead_in, lead_in_s)
         add_double(lead_in, _feet(left, right, first_support).xy)
         for step in steps:
             support = other_side(step.side)
