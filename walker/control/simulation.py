@@ -618,7 +618,6 @@ class WalkingSimulation:
         if landed is not None and steps:
             moved_m = float(np.hypot(*(landed.xy - steps[0].step.xy)))
         late_m = None if landing_early else self._late(t, landed)
-        wait_s = self.gains.late_touchdown_wait_s
         zmp_now = None
         if (moved_m > RESTART_OFFSET_M or landing_early or late_m is not None) and (
             self._sensed is not None
@@ -632,7 +631,7 @@ class WalkingSimulation:
         regeneration = self.planner.regenerate(
             t, command, offset, landed=landed, com_state_xy=measured, early=landing_early,
             late_height_m=late_m,
-            lead_in_s=None if late_m is None else max(wait_s, self.walk.double_support_s),
+            lead_in_s=None if late_m is None else self.gains.late_touchdown_wait_s,
             zmp_now_xy=zmp_now,
         )  # fmt: skip
         hold = self.contact_hold

@@ -68,8 +68,9 @@ class Regeneration:
     """How high the sole that landed now (on the plan) still was above its landing, when
     the loop judged it late (the pattern restarts from the measured state), m."""
     lead_in_s: float | None = None
-    """The first double support's requested duration then; ``None`` when no step
-    follows (the walk stops), s."""
+    """The new pattern's first double support as planned then (whatever the generator
+    made of the lengthening asked for); ``None`` when no step follows (the walk
+    stops), s."""
 
 
 def _with_rate_clip(
@@ -319,6 +320,9 @@ class OnlinePlanner:
         zmp_now = old.zmp_planned[k] if zmp_now_xy is None else np.asarray(zmp_now_xy)
         lead_in = lead_in_s if new_steps else None
         self.pattern = self._solve(t_s, new_steps, com_now, com_next, zmp_now, com_before, lead_in)
+        if lead_in is not None:
+            first = self.pattern.schedule.phases[0]
+            lead_in = first.t_end_s - first.t_start_s
         total_ms = 1e3 * (time.perf_counter() - start)
         offset = np.zeros(2) if step_offset_xy is None else np.asarray(step_offset_xy)
         return Regeneration(
