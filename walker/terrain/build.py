@@ -8,7 +8,8 @@ its ``[[terrain.feature]]`` index:
 * a slope: a box 0.1 m thick tilted by the angle for each incline, whose top face runs
   from the floor (or the landing) to the landing (or the floor), and a box for the
   landing;
-* a rough patch: an ``hfield`` asset (``terrain/<i>``) and its geom.
+* a rough patch: an ``hfield`` asset (``terrain/<i>``) and its geom, its nodes at most
+  :data:`HFIELD_SPACING_MAX_M` apart.
 
 The soles' contact parameters decide every contact (the sole geoms carry priority 1).
 A feature with its own ``mu_ground``, and the floor under a ``friction`` entry, get
@@ -34,6 +35,13 @@ SLOPE_THICKNESS_M = 0.1
 """Thickness of an incline's box, m."""
 HFIELD_BASE_M = 0.02
 """Depth of a height field's solid base below its lowest point, m."""
+HFIELD_SPACING_MAX_M = 0.04
+"""Widest spacing of a height field's nodes, m. MuJoCo collides a geom with a height
+field one triangular prism at a time, and each prism gives the sole one contact: a sole
+over one or two wide cells stands on one or two points, and its CoP jumps from corner to
+corner (measured: a 0.4 m cell, one contact). Wider rough cells are sampled this finely,
+on the same surface (:meth:`~walker.terrain.features.Rough.elevation_sampled_m`); a
+0.24 m x 0.14 m sole then covers about 40 prisms, within MuJoCo's 50 contacts a pair."""
 
 
 GEOM_PREFIX = "terrain/"
@@ -136,22 +144,27 @@ def _add_slope(world: Any, prefix: str, slope: Slope, attributes: dict[str, Any]
 
 
 def _add_rough(spec: mujoco.MjSpec, prefix: str, rough: Rough, attributes: dict[str, Any]) -> None:
-    """The height field asset (its elevations scaled to [0, 1]) and its geom."""
-    z = rough.elevation_m()
-    top = float(z.max())
+    """The height field asset and its geom.
+
+    MuJoCo scales a height field's data to [0, 1] between its lowest and highest node,
+    so the geom stands at the lowest height and the field spans the rest (a patch
+    without a ramp starts above the floor).
+    """
+    z = rough.elevation_sampled_m(HFIELD_SPACING_MAX_M)
+    low, top = float(z.min()), float(z.max())
     rows, cols = z.shape
     field = spec.add_hfield(
         name=prefix,
-        size=[0.5 * rough.length_m, 0.5 * rough.width_m, top, HFIELD_BASE_M],
+        size=[0.5 * rough.length_m, 0.5 * rough.width_m, top - low, HFIELD_BASE_M],
         nrow=rows,
         ncol=cols,
-        userdata=(z / top).ravel().tolist(),
+        userdata=((z - low) / (top - low)).ravel().tolist(),
     )
     spec.worldbody.add_geom(
         name=f"{prefix}/hfield",
         type=mujoco.mjtGeom.mjGEOM_HFIELD,
         hfieldname=field.name,
-        pos=[rough.start_x_m + 0.5 * rough.length_m, 0.0, 0.0],
+        pos=[rough.start_x_m + 0.5 * rough.length_m, 0.0, low],
         rgba=list(TERRAIN_RGBA),
         **attributes,
     )

@@ -323,6 +323,26 @@ class Rough:
             wx, wy = np.ones(cols), np.ones(rows)
         return np.outer(wy, wx) * self.amplitude_m * (1.0 + noise)
 
+    def elevation_sampled_m(self, spacing_max_m: float) -> np.ndarray:
+        """The same surface at the nodes of a finer grid: each cell split into n x n,
+        with n the least that brings the spacing to ``spacing_max_m`` or under.
+
+        Each cell's diagonal runs through nodes of the finer grid, so its triangles
+        lie within the coarse ones and join the nodes into the same surface.
+
+        Returns:
+            Heights, shape ``((rows - 1) n + 1, (columns - 1) n + 1)`` in
+            :meth:`elevation_m`'s order, m.
+        """
+        rows, cols = self.shape
+        n = max(1, math.ceil(max(self.length_m / (cols - 1), self.width_m / (rows - 1))
+                             / spacing_max_m - 1e-9))  # fmt: skip
+        if n == 1:
+            return self.elevation_m()
+        x = self.start_x_m + np.linspace(0.0, self.length_m, (cols - 1) * n + 1)
+        y = -0.5 * self.width_m + np.linspace(0.0, self.width_m, (rows - 1) * n + 1)
+        return self.height_m(*np.meshgrid(x, y))
+
     def _triangles(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Height and gradient on MuJoCo's triangulation of the grid.
 
