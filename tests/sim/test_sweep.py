@@ -214,13 +214,15 @@ def test_terrain_sweeps_vary_their_feature(name: str, key: str, field: str, scal
     assert sorted(seen) == sorted((v, on) for v in values for on in (True, False))
 
 
-def test_the_rough_sweep_varies_amplitude_and_seed() -> None:
-    sweep = load_sweep(SWEEPS / "terrain_rough.toml")
+@pytest.mark.parametrize(("name", "cell_m"), [("terrain_rough", 0.04), ("terrain_rough_wide", 0.4)])
+def test_the_rough_sweeps_vary_amplitude_and_seed(name: str, cell_m: float) -> None:
+    sweep = load_sweep(SWEEPS / f"{name}.toml")
     assert len(sweep.cases) == 6 * 9 * 2
     seen = set()
     for case in sweep.cases:
         (patch,) = parse_scenario(case.text).terrain.features
         seen.add((patch.amplitude_m, patch.seed))
+        assert patch.cell_m == cell_m
     assert len(seen) == 6 * 9
 
 
