@@ -39,7 +39,7 @@ HFIELD_SPACING_MAX_M = 0.04
 """Widest spacing of a height field's nodes, m. MuJoCo collides a geom with a height
 field one triangular prism at a time, and each prism gives the sole one contact: a sole
 over one or two wide cells stands on one or two points, and its CoP jumps from corner to
-corner (measured: a 0.4 m cell, one contact). Wider rough cells are sampled this finely,
+corner (measured: on a 0.4 m cell, one or two contacts). Wider rough cells are sampled this finely,
 on the same surface (:meth:`~walker.terrain.features.Rough.elevation_sampled_m`); a
 0.24 m x 0.14 m sole then covers about 40 prisms, within MuJoCo's 50 contacts a pair."""
 
@@ -152,13 +152,14 @@ def _add_rough(spec: mujoco.MjSpec, prefix: str, rough: Rough, attributes: dict[
     """
     z = rough.elevation_sampled_m(HFIELD_SPACING_MAX_M)
     low, top = float(z.min()), float(z.max())
+    span = top - low if top > low else 1.0  # a level field: any scale
     rows, cols = z.shape
     field = spec.add_hfield(
         name=prefix,
-        size=[0.5 * rough.length_m, 0.5 * rough.width_m, top - low, HFIELD_BASE_M],
+        size=[0.5 * rough.length_m, 0.5 * rough.width_m, span, HFIELD_BASE_M],
         nrow=rows,
         ncol=cols,
-        userdata=((z - low) / (top - low)).ravel().tolist(),
+        userdata=((z - low) / span).ravel().tolist(),
     )
     spec.worldbody.add_geom(
         name=f"{prefix}/hfield",
