@@ -35,13 +35,16 @@ SLOPE_THICKNESS_M = 0.1
 """Thickness of an incline's box, m."""
 HFIELD_BASE_M = 0.02
 """Depth of a height field's solid base below its lowest point, m."""
-HFIELD_SPACING_MAX_M = 0.04
+HFIELD_SPACING_MAX_M = 0.08
 """Widest spacing of a height field's nodes, m. MuJoCo collides a geom with a height
-field one triangular prism at a time, and each prism gives the sole one contact: a sole
-over one or two wide cells stands on one or two points, and its CoP jumps from corner to
-corner (measured: on a 0.4 m cell, one or two contacts). Wider rough cells are sampled this finely,
-on the same surface (:meth:`~walker.terrain.features.Rough.elevation_sampled_m`); a
-0.24 m x 0.14 m sole then covers about 40 prisms, within MuJoCo's 50 contacts a pair."""
+field one triangular prism at a time, and each prism gives the sole one contact or a
+few: a sole over one or two wide cells stands on one or two points, and its CoP jumps
+from corner to corner (measured: on a 0.4 m cell, one or two contacts). Wider rough
+cells are sampled this finely, on the same surface
+(:meth:`~walker.terrain.features.Rough.elevation_sampled_m`). Not finer: MuJoCo keeps
+at most 50 contacts a geom pair and drops the prisms it meets after those, and a
+0.24 m x 0.14 m sole flat on a surface sampled every 4 cm reached 50 in two thirds of
+the control periods of a walk (every 8 cm: a median of 25, never 50)."""
 
 
 GEOM_PREFIX = "terrain/"
