@@ -214,7 +214,7 @@ def test_terrain_sweeps_vary_their_feature(name: str, key: str, field: str, scal
     assert sorted(seen) == sorted((v, on) for v in values for on in (True, False))
 
 
-@pytest.mark.parametrize(("name", "cell_m"), [("terrain_rough", 0.04), ("terrain_rough_wide", 0.4)])
+@pytest.mark.parametrize(("name", "cell_m"), [("terrain_rough", 0.04), ("terrain_rough_wide", 0.3)])
 def test_the_rough_sweeps_vary_amplitude_and_seed(name: str, cell_m: float) -> None:
     sweep = load_sweep(SWEEPS / f"{name}.toml")
     assert len(sweep.cases) == 6 * 9 * 2
