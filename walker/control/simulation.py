@@ -68,6 +68,7 @@ from walker.planning.footsteps import (
     Side,
     StepLimits,
     WalkParameters,
+    other_side,
     stance_footsteps,
 )
 from walker.planning.geometry import support_polygon
@@ -527,7 +528,7 @@ class WalkingSimulation:
         ):
             return touchdown
         z_m = self._sole_z_now[side]
-        stance = self.planner.right if side == "left" else self.planner.left
+        stance = self.planner.foot(other_side(side))
         if not hold.touched_down(side, z_m, dcm_error, stance.yaw_rad):
             return touchdown
         return replace(touchdown, held_m=z_m)
@@ -647,17 +648,16 @@ class WalkingSimulation:
         """:func:`late_landing` for the step landing on the plan at ``t``, when the
         weight may wait (closed loop, ``late_touchdown_wait_s`` > 0, the ground
         adaptation off: with it, a late sole searches down onto the ground)."""
-        steps = self.planner.pattern.schedule.steps
         wait_s = self.gains.late_touchdown_wait_s
         if self.stabilizer is None or self.ground is not None or wait_s <= 0.0:
             return None
-        if not (self.planner.walking and steps and self._sensed is not None):
+        if not (self.planner.walking and self._sensed is not None):
             return None
-        if abs(steps[0].t_touchdown_s - t) > 0.5 * self.walk.dt_s:
+        step = self.planner.landing_now(t, landed)
+        if step is None:
             return None
-        step = steps[0].step if landed is None or landed.side != steps[0].step.side else landed
         side = step.side
-        support = self.planner.right if side == "left" else self.planner.left
+        support = self.planner.foot(other_side(side))
         landing_z = float(_sole_at(self.planner.pattern, side, t)[2])
         if self.known_terrain is not None:
             # The plan's soles are on the floor; the loop lifts them onto the terrain.

@@ -40,6 +40,7 @@ from walker.planning.footsteps import (
     WalkParameters,
     next_footstep_clipped,
     offset_footstep,
+    other_side,
 )
 from walker.planning.footsteps.terrain_fit import fit_footstep
 from walker.planning.pattern import Pattern
@@ -185,6 +186,22 @@ class OnlinePlanner:
     def _standing_params(self) -> WalkParameters:
         return WalkParameters(sx_m=0.0, sy_m=self.limits.stance_width_m, stheta_rad=0.0)
 
+    def foot(self, side: Side) -> Footstep:
+        """Where the ``side`` foot last landed (or stands from the start)."""
+        return self.left if side == "left" else self.right
+
+    def landing_now(
+        self, t_s: float, landed: Footstep | None = None, early: bool = False
+    ) -> Footstep | None:
+        """The step that lands at ``t_s``: the executing one, when its planned touchdown
+        is now or it lands ``early``, or ``landed`` (the push recovery's moved step) where
+        that is on the same side; ``None`` when no step lands."""
+        steps = self.pattern.schedule.steps
+        if not steps or not (early or abs(steps[0].t_touchdown_s - t_s) <= 0.5 * self.config.dt_s):
+            return None
+        step = steps[0].step
+        return landed if landed is not None and landed.side == step.side else step
+
     def future_steps(
         self, command: WalkParameters | None, step_offset_xy: np.ndarray | None = None
     ) -> list[Footstep]:
@@ -194,9 +211,9 @@ class OnlinePlanner:
         ``step_offset_xy`` moves the first of them (capture-point step adjustment).
         """
         if self.landed is not None:
-            support = self.left if self.landed == "left" else self.right
+            support = self.foot(self.landed)
         else:
-            support = self.right if self.first_swing == "left" else self.left
+            support = self.foot(other_side(self.first_swing))
         steps: list[Footstep] = []
         clips: list[StepClip] = []
         remaining = None if self.max_steps is None else self.max_steps - self.steps_taken
@@ -279,15 +296,12 @@ class OnlinePlanner:
         start = time.perf_counter()
         old = self.pattern
         k = old.index(t_s)
-        landed_step: Footstep | None = None
         steps = old.schedule.steps
         planned_s = None
         if early and steps:
             planned_s = steps[0].t_touchdown_s
-        if steps and (early or abs(steps[0].t_touchdown_s - t_s) <= 0.5 * self.config.dt_s):
-            landed_step = steps[0].step
-            if landed is not None and landed.side == landed_step.side:
-                landed_step = landed
+        landed_step = self.landing_now(t_s, landed, early)
+        if landed_step is not None:
             if landed_step.side == "left":
                 self.left = landed_step
             else:
