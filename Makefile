@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 SCENARIO ?= scenarios/forward.toml
 
-.PHONY: run test test-robots lint soak bench clean baselines mutate
+.PHONY: run test test-robots lint contracts soak bench clean baselines mutate
 
 $(BIN)/walker: pyproject.toml examples/ankle_zmp_stabilizer/pyproject.toml
 	test -d $(VENV) || $(PYTHON) -m venv $(VENV)
@@ -25,6 +25,11 @@ test: $(BIN)/walker
 lint: $(BIN)/walker
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
+
+# The import layers of pyproject.toml's [tool.importlinter]: a module imports only from
+# the layers below its own.
+contracts: $(BIN)/walker
+	$(BIN)/lint-imports
 
 # Every short scenario on Talos and G1 too (the default suite runs four on each).
 test-robots: $(BIN)/walker

@@ -239,7 +239,7 @@ MUTATIONS = (
         "a touchdown is the first period over the F/T threshold, a jolt included",
     ),
     Mutation(
-        "dcm_gain_not_raised_by_a_push", "walker/control/stabilizer.py",
+        "dcm_gain_not_raised_by_a_push", "walker/components/settings.py",
         "    dcm_gain_pushed: float = 2.0",
         "    dcm_gain_pushed: float = 1.2",
         "the DCM gain stays at its tracking value under a push",

@@ -1,4 +1,8 @@
-"""walker: a MuJoCo testbed for closed-loop ZMP-based biped walking."""
+"""walker: a MuJoCo testbed for closed-loop ZMP-based biped walking.
+
+``import walker`` is light: it imports neither MuJoCo nor gymnasium. The gymnasium
+environments register with ``import walker.envs``.
+"""
 
 from importlib.metadata import PackageNotFoundError, version
 
@@ -6,7 +10,3 @@ try:
     __version__ = version("walker")
 except PackageNotFoundError:  # running from a source tree that is not installed
     __version__ = "0.0.0+unknown"
-
-from walker.frontends.env_registration import register_envs  # noqa: E402
-
-register_envs()

@@ -22,7 +22,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from walker.control.leg_ik import LegChain, leg_chain
+from walker.components.settings import StabilizerGains
 from walker.errors import ModelError
 from walker.planning.footsteps import Side
 from walker.robots import DEFAULT_ROBOT, find_description, models_dir
@@ -43,6 +43,7 @@ from walker.robots.builder import (
     build_model,
 )
 from walker.robots.description import ModelSource, RobotDescription
+from walker.robots.leg_ik import LegChain, chain_forward, leg_chain
 from walker.terrain import Terrain
 
 SIDES: tuple[Side, Side] = ("left", "right")
@@ -117,8 +118,6 @@ def leg_span(chain: LegChain, geometry: LegGeometry | None) -> LegSpan:
         return LegSpan(
             geometry.hip_in_pelvis_m, geometry.thigh_m + geometry.shank_m, geometry.ankle_in_sole_m
         )
-    from walker.control.leg_ik import chain_forward
-
     _, _, _, anchors = chain_forward(chain, np.zeros((1, 6)))
     hip, ankle = anchors[0, 0], anchors[0, 5]
     return LegSpan(
@@ -136,8 +135,6 @@ def closed_form_geometry(chain: LegChain) -> LegGeometry | None:
     and roll (x) about one point straight below the knee, and the sole frame is the
     pelvis frame's orientation.
     """
-    from walker.control.leg_ik import chain_forward
-
     R, _, axes, anchors = chain_forward(chain, np.zeros((1, 6)))
     axes, anchors = axes[0], anchors[0]
     expected = np.array([[0, 0, 1], [1, 0, 0], [0, 1, 0], [0, 1, 0], [0, 1, 0], [1, 0, 0]])
@@ -346,11 +343,9 @@ class RobotModel:
                     texts.append(included.read_bytes())
         return b"".join(texts)
 
-    def stabilizer_gains(self, **overrides: Any) -> Any:
+    def stabilizer_gains(self, **overrides: Any) -> StabilizerGains:
         """walker's stabilizer gains with this robot's ``walk.stabilizer`` on top, then
-        ``overrides`` (a :class:`~walker.control.stabilizer.StabilizerGains`)."""
-        from walker.control.stabilizer import StabilizerGains
-
+        ``overrides``."""
         return StabilizerGains(**{**self.description.stabilizer, **overrides})
 
     def sensor_data(self, data: mujoco.MjData, name: str) -> np.ndarray:

@@ -39,8 +39,8 @@ from dataclasses import dataclass
 from typing import Any, Literal
 
 from walker.components.registry import GENERATORS, STABILIZERS, Registry
+from walker.components.settings import StabilizerGains
 from walker.control.episode import Push
-from walker.control.stabilizer import StabilizerGains
 from walker.errors import (
     FieldError,
     ScenarioError,
@@ -50,11 +50,11 @@ from walker.errors import (
 )
 from walker.planning.config import WalkConfig
 from walker.planning.footsteps import StepLimits, WalkParameters, check_finite, check_reach
-from walker.planning.validation import check_range, require
 from walker.robots import DEFAULT_ROBOT, find_description, robot_names
 from walker.robots.description import RobotDescription
 from walker.terrain import FEATURES, Feature, Terrain
 from walker.terrain.features import SLOPE_ANGLE_MAX_DEG
+from walker.validation import check_range, require
 
 _REACH_KEYS = ("sx_min_m", "sx_max_m", "sy_min_m", "sy_max_m", "stheta_max_rad")
 
@@ -516,6 +516,7 @@ def _component_table(
 
 def _parse_walk(path: str, data: object) -> WalkConfig:
     walk, name, table = _component_table(path, "walk", data, WalkConfig, _WALK_KEYS, "generator")
+    check_component(path, "walk.generator", name)
     params = parse_component_params(path, f"walk.{name}", GENERATORS.factory(name), table)
     return walk if params is None else dataclasses.replace(walk, generator_params=params)
 

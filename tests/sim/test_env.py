@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
+import walker.envs  # noqa: F401  (registers the ids)
 import walker.frontends.env_registration as registration
 from walker.errors import ActionError, ConfigError, LogError
 from walker.frontends.env import (

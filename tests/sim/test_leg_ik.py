@@ -6,8 +6,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from walker.control.leg_ik import leg_ik
 from walker.model import SIDES, RobotModel
+from walker.robots.leg_ik import leg_ik
 
 pytestmark = pytest.mark.sim
 

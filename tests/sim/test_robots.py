@@ -14,7 +14,6 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-from walker.control.leg_ik import NumericLegIk, chain_forward, leg_ik, rot_z
 from walker.control.multibody import MultibodyZmp, midpoints_filled, solved_samples
 from walker.control.simulation import robot_step_limits
 from walker.errors import EXIT_BAD_INPUT, DescriptionError, ModelError, ScenarioError
@@ -25,6 +24,7 @@ from walker.retarget import scenario_for_robot
 from walker.robots import models_dir, robot_names
 from walker.robots.builder import COLLISION_GROUP, SOLE_GEOM, build_legs_model
 from walker.robots.description import load_description, parse_description
+from walker.robots.leg_ik import NumericLegIk, chain_forward, leg_ik, rot_z
 from walker.scenario import load_scenario, parse_scenario
 
 pytestmark = pytest.mark.sim
@@ -307,7 +307,7 @@ def test_the_cli_refuses_a_command_beyond_reach(tmp_path: Path, capsys) -> None:
 
 @pytest.mark.parametrize("name", ["talos", "g1"])
 def test_the_env_walks_any_robot(name: str) -> None:
-    env = gym.make("walker/Walk-v0", robot=name)
+    env = gym.make("walker.envs:walker/Walk-v0", robot=name)
     check_env(env.unwrapped, skip_render_check=True)
     obs, _ = env.reset(seed=0)
     total = 0.0

@@ -15,7 +15,7 @@ import pytest
 
 from walker.robots.builder import SOLE_CONTACT
 from walker.terrain import Rough, Terrain
-from walker.terrain import build as terrain_build
+from walker.robots import terrain_build
 
 pytestmark = pytest.mark.sim
 

@@ -7,12 +7,11 @@ from importlib.metadata import EntryPoint
 import pytest
 
 from walker.components import registry
-from walker.components.generator import GeneratorComponent
 from walker.components.push_recovery import NoPushRecovery, PushRecoveryComponent
 from walker.components.registry import GENERATORS, PUSH_RECOVERIES, STABILIZERS, Registry
 from walker.components.stabilizer import StabilizerComponent
 from walker.errors import ScenarioError, UnknownComponentError
-from walker.planning.config import WalkConfig
+from walker.planning.generator import GeneratorComponent
 from walker.scenario import parse_scenario, with_components
 
 HEAD = 'name = "t"\ndescription = "d"\nduration_s = 1.0\n'
@@ -66,7 +65,7 @@ def test_walkers_own_components_follow_their_protocols() -> None:
 
 def test_the_walk_names_its_generator_through_the_registry() -> None:
     with pytest.raises(ValueError, match="installed: cart_table, lip"):
-        WalkConfig(generator="preview")
+        GENERATORS.factory("preview")
     with pytest.raises(ScenarioError, match=r"walk\.generator: no pattern generator 'x'"):
         parse_scenario(HEAD + '[walk]\ngenerator = "x"\n')
 
@@ -92,3 +91,11 @@ def test_with_components_rejects_unknown_names() -> None:
         with_components(parse_scenario(HEAD), stabilizer="nope")
     same = with_components(parse_scenario(HEAD), stabilizer="walker", generator="lip")
     assert same.walk.generator == "lip" and same.stabilizer.kind == "walker"
+
+
+def test_the_registry_lists_walkers_own_generators_as_the_planner_builds_them() -> None:
+    from walker.planning.generators import BUILTIN
+
+    assert tuple(BUILTIN) == tuple(GENERATORS.builtins)
+    for name, factory in BUILTIN.items():
+        assert GENERATORS.factory(name) is factory

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from walker.errors import ConfigError
+from walker.errors import ConfigError, UnknownComponentError
 from walker.planning import cart_table
 from walker.planning.book_walk import BOOK_COMMAND, BOOK_CONFIG, lip_walk_example
 from walker.planning.config import WalkConfig
@@ -168,7 +168,11 @@ def test_capture_stop_leaves_only_the_convergent_mode() -> None:
 def test_config_validates_the_generator_and_weights() -> None:
     assert WalkConfig().generator == "cart_table"
     with pytest.raises(ConfigError, match="generator"):
-        WalkConfig(generator="preview")
+        WalkConfig(generator="")
+    # Any other name is a plugin's: the planner builds only walker's own by itself.
+    left, right = stance_footsteps(0.19)
+    with pytest.raises(UnknownComponentError, match="'preview' is not walker's own"):
+        OnlinePlanner(WalkConfig(generator="preview"), StepLimits(), left, right, np.zeros(2))
     with pytest.raises(ConfigError, match="lip_weight_velocity"):
         WalkConfig(lip_weight_velocity=-1.0)
     with pytest.raises(ConfigError, match="both be zero"):

@@ -233,8 +233,8 @@ def test_swing_sole_correction_lifts_a_sole_below_its_target(robot, dz_m: float)
 
     import mujoco
 
-    from walker.control.records import SupportPhase
     from walker.control.targets import SwingSoleCorrection
+    from walker.planning.support import SupportPhase
 
     data = mujoco.MjData(robot.model)
     robot.reset_home(data)

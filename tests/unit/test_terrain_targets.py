@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from walker.control.measurement import virtual_plane_zmp
-from walker.control.records import SupportPhase
 from walker.control.targets import BodyTargets
 from walker.control.terrain_targets import KnownTerrainTargets
+from walker.planning.support import SupportPhase
 from walker.terrain import Slope, Stairs, Terrain
 
 SIDES = ("left", "right")

@@ -8,7 +8,6 @@ from typing import Any
 import pytest
 
 from walker.control.ground_adaptation import SAME_GROUND_M, SEARCH_SPEED_M_S, GroundAdaptation
-from walker.control.records import SupportPhase
 from walker.control.touchdown import (
     TOUCHDOWN_CONFIRM_PERIODS,
     TOUCHDOWN_FORCE_N,
@@ -17,6 +16,7 @@ from walker.control.touchdown import (
     Timing,
     TouchdownDetector,
 )
+from walker.planning.support import SupportPhase
 
 DT_S = 0.005
 WEIGHT_N = 550.0

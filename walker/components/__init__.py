@@ -4,7 +4,7 @@ walker's control loop (:mod:`walker.control.simulation`) runs measure, regenerat
 stabilize, IK and actuate every control period. Three of its stages are components,
 each a :class:`typing.Protocol` with the typed records it receives and returns:
 
-* the **pattern generator** (:mod:`walker.components.generator`; walker's own:
+* the **pattern generator** (:mod:`walker.planning.generator`; walker's own:
   ``cart_table``, ``lip``), chosen by ``[walk] generator = "..."``;
 * the **stabilizer** (:mod:`walker.components.stabilizer`; walker's own: ``walker``,
   and ``none``, the open loop), chosen by ``[stabilizer] kind = "..."``;

@@ -43,15 +43,13 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
+from walker.components.settings import StabilizerGains
 from walker.planning.footsteps import Side
-
-if TYPE_CHECKING:
-    from walker.control.records import SupportPhase
-    from walker.control.stabilizer import StabilizerGains
+from walker.planning.support import SupportPhase
 
 
 @dataclass(frozen=True)

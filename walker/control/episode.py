@@ -28,7 +28,7 @@ from walker.control.records import ControlPeriod, EndReason, EpisodeEnd
 from walker.control.simulation import WalkingSimulation
 from walker.errors import FieldError
 from walker.planning.footsteps import WalkParameters
-from walker.planning.validation import check_range, require
+from walker.validation import check_range, require
 
 PUSH_FORCE_MAX_N = 2000.0
 """Largest push force a scenario may ask for (the norm), N."""

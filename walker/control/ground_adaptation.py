@@ -53,9 +53,9 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from walker.control.records import SupportPhase
 from walker.control.touchdown import Timing, Touchdown, TouchdownDetector
 from walker.planning.footsteps import Side, other_side
+from walker.planning.support import SupportPhase
 from walker.planning.swing import quintic_blend
 
 SEARCH_SPEED_M_S = 0.15

@@ -33,8 +33,8 @@ from typing import Any
 import numpy as np
 from scipy.ndimage import maximum_filter1d, uniform_filter1d
 
-from walker.control.leg_ik import rot_z
 from walker.model import LegSpan
+from walker.robots.leg_ik import rot_z
 
 
 @dataclass(frozen=True)

@@ -4,7 +4,7 @@ ZMP correction of the cart-table CoM.
 1. The pelvis follows the cart CoM with the constant CoM-in-pelvis offset measured at
    ``home``; the soles follow the pattern; leg IK gives the joints: the closed form
    where the legs have HRP-2's intersecting axes, else the batched numeric IK
-   (:class:`walker.control.leg_ik.NumericLegIk`), warm-started from the last pass.
+   (:class:`walker.robots.leg_ik.NumericLegIk`), warm-started from the last pass.
 2. Velocities and accelerations come from central differences of the configurations.
 3. ``mj_inverse`` on a copy of the model with contacts disabled gives, at the free
    joint, the whole external wrench the ground must supply. Its force part is in the
@@ -32,20 +32,17 @@ from __future__ import annotations
 import copy
 import time
 from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
 
-from walker.control.leg_ik import NumericLegIk, leg_ik, rot_y, rot_z
 from walker.control.leg_stretch import StretchLimits, needed_drop_m, smoothed_drop_m
-from walker.control.records import SupportPhase
+from walker.control.terrain_targets import KnownTerrainTargets
 from walker.model import SIDES, RobotModel
 from walker.planning.pattern import Pattern, StartConstrainedSolver, apply_correction
+from walker.planning.support import SupportPhase
 from walker.planning.swing import quintic_blend
-
-if TYPE_CHECKING:
-    from walker.control.terrain_targets import KnownTerrainTargets
+from walker.robots.leg_ik import NumericLegIk, leg_ik, rot_y, rot_z
 
 
 @dataclass(frozen=True)

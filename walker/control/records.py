@@ -16,37 +16,14 @@ from __future__ import annotations
 import enum
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from walker.control.measurement import ZmpMeasurement
+from walker.control.touchdown import Touchdown
 from walker.planning.footsteps import Side
 from walker.planning.online import Regeneration
-
-if TYPE_CHECKING:
-    from walker.control.touchdown import Touchdown
-
-
-class SupportPhase(enum.IntEnum):
-    """Which soles the plan stands on; the values are the schedule's support codes."""
-
-    DOUBLE = 0
-    LEFT = 1
-    RIGHT = 2
-
-    @property
-    def label(self) -> str:
-        """``"double"``, ``"left"`` or ``"right"`` (the log's ``support`` field)."""
-        return _LABELS[self]
-
-    def supports(self, side: Side) -> bool:
-        """Whether the plan has ``side`` on the ground in this phase."""
-        return self is SupportPhase.DOUBLE or _LABELS[self] == side
-
-
-# Read every control period: made once rather than from the member's name each time.
-_LABELS = {phase: phase.name.lower() for phase in SupportPhase}
+from walker.planning.support import SupportPhase
 
 
 class EndReason(enum.Enum):

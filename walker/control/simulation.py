@@ -34,7 +34,7 @@ from walker.components.push_recovery import (
     swing_clock_s,
 )
 from walker.components.push_recovery import PushRecoveryInput as _PushRecoveryInput
-from walker.components.registry import PUSH_RECOVERIES, STABILIZERS
+from walker.components.registry import GENERATORS, PUSH_RECOVERIES, STABILIZERS
 from walker.components.stabilizer import (
     FootInput,
     StabilizerComponent,
@@ -48,7 +48,7 @@ from walker.control.ground_adaptation import GroundAdaptation, PelvisLift
 from walker.control.ik import SWING_ORIENTATION_COST, LoopIk
 from walker.control.measurement import ZmpMeasurement, ZmpSensors
 from walker.control.multibody import MultibodyZmp
-from walker.control.records import ControlPeriod, EndReason, SolePose, SupportPhase
+from walker.control.records import ControlPeriod, EndReason, SolePose
 from walker.control.stabilizer import StabilizerGains, dcm_error_xy
 from walker.control.targets import (
     BodyTargets,
@@ -74,6 +74,7 @@ from walker.planning.footsteps import (
 from walker.planning.geometry import support_polygon
 from walker.planning.online import OnlinePlanner, Regeneration
 from walker.planning.pattern import Pattern
+from walker.planning.support import SupportPhase
 
 RESTART_OFFSET_M = 0.04
 """A step moved further than this by push recovery restarts the plan from the measured
@@ -372,6 +373,7 @@ class WalkingSimulation:
             self.walk.max_steps,
             corrector=self.multibody.correct_fast,
             terrain=None if self.known_terrain is None else self.known_terrain.terrain,
+            generator=GENERATORS.factory(self.walk.generator),
         )
         self._com_ref_now: np.ndarray | None = None
         self._sole_heights: list[list[float]] = []

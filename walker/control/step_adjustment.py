@@ -45,11 +45,11 @@ from typing import Any
 import numpy as np
 
 from walker.components.push_recovery import PushRecoveryContext, PushRecoveryInput
-from walker.control.records import SupportPhase
 from walker.control.stabilizer import step_offset_xy
 from walker.control.vec import norm
 from walker.planning.footsteps import ClipReason, Footstep, StepLimits, offset_footstep
 from walker.planning.pattern import Pattern
+from walker.planning.support import SupportPhase
 
 FREEZE_S = 0.1
 """No new landing target in the last this many seconds before touchdown, s."""

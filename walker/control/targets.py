@@ -11,16 +11,16 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Protocol
 
 import mujoco
 import numpy as np
 
 from walker.control.measurement import ZmpMeasurement
-from walker.control.multibody import MultibodyZmp
-from walker.control.records import SupportPhase
 from walker.control.vec import norm
 from walker.model import SIDES, RobotModel
 from walker.planning.pattern import Pattern
+from walker.planning.support import SupportPhase
 from walker.planning.swing import quintic_blend
 
 SWING_CORRECTION_MAX = np.array([0.01, 0.01, 0.005, 0.02, 0.02])
@@ -45,8 +45,16 @@ class BodyTargets:
     soles: dict[str, np.ndarray]
 
 
+class BodyFrame(Protocol):
+    """Where the pelvis sits relative to the CoM: what :func:`body_targets` reads of the
+    multi-body model (:class:`~walker.control.multibody.MultibodyZmp`)."""
+
+    com_in_pelvis_m: np.ndarray
+    pelvis_height_m: float
+
+
 def body_targets(
-    pattern: Pattern, k: int, multibody: MultibodyZmp, pelvis_height_offset_m: float = 0.0
+    pattern: Pattern, k: int, multibody: BodyFrame, pelvis_height_offset_m: float = 0.0
 ) -> BodyTargets:
     """The pelvis and sole targets at sample ``k`` (clamped to the horizon).
 

@@ -45,10 +45,10 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from walker.control.records import SupportPhase
 from walker.control.targets import BodyTargets
 from walker.planning.footsteps import Side
 from walker.planning.pattern import Pattern
+from walker.planning.support import SupportPhase
 from walker.planning.swing import quintic_blend
 from walker.terrain import Terrain
 

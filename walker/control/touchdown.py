@@ -32,8 +32,8 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 
-from walker.control.records import SupportPhase
 from walker.planning.footsteps import Side, other_side
+from walker.planning.support import SupportPhase
 
 TOUCHDOWN_TOLERANCE_S = 0.03
 """A touchdown this close to the plan is on time (no event), s."""

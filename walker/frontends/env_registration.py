@@ -1,4 +1,4 @@
-"""Registers walker's gymnasium environments (called on ``import walker``)."""
+"""Registers walker's gymnasium environments (called on ``import walker.envs``)."""
 
 from __future__ import annotations
 

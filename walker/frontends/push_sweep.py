@@ -19,10 +19,10 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from walker.components.settings import StabilizerGains
 from walker.control.episode import Episode, Push, run_episode
 from walker.control.records import EndReason
 from walker.control.simulation import WalkingSimulation
-from walker.control.stabilizer import StabilizerGains
 from walker.model import RobotModel
 from walker.planning.config import WalkConfig
 from walker.planning.footsteps import WalkParameters

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Mapping, Sequence
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 from foxglove_schemas_protobuf.Color_pb2 import Color
@@ -30,8 +30,8 @@ from foxglove_schemas_protobuf.Vector3_pb2 import Vector3
 from google.protobuf.duration_pb2 import Duration
 from google.protobuf.timestamp_pb2 import Timestamp
 
-if TYPE_CHECKING:
-    from walker.model import RobotModel
+from walker.model import RobotModel
+from walker.robots.terrain_build import GEOM_PREFIX
 
 Vector = Sequence[float] | np.ndarray
 """A vector given as a list, tuple or numpy array."""
@@ -398,8 +398,6 @@ def terrain_entity(robot: RobotModel, t: float = 0.0) -> SceneEntity | None:
     field is a triangle list, two triangles a grid cell, as MuJoCo joins its nodes.
     """
     import mujoco
-
-    from walker.terrain.build import GEOM_PREFIX
 
     m = robot.model
     geoms = [g for g in range(m.ngeom) if (m.geom(g).name or "").startswith(GEOM_PREFIX)]

@@ -13,17 +13,16 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-from walker.components.registry import GENERATORS as _REGISTRY
-from walker.errors import FieldError, UnknownComponentError
 from walker.planning.footsteps import Side
-from walker.planning.validation import check_range, require
+from walker.validation import check_range, require
 
 DEFAULT_GRAVITY_M_S2 = 9.81
 """MuJoCo's default gravity (a model without ``<option gravity>`` has it); used only
 where no model gives one (pure planning, tests)."""
-GENERATORS = tuple(_REGISTRY.builtins)
+GENERATORS = ("cart_table", "lip")
 """walker's own pattern generators: the cart-table (ZMP-based) one and the book's 3D-LIP
-one (:data:`walker.components.registry.GENERATORS` lists every installed one)."""
+one (:data:`walker.components.registry.GENERATORS` lists every installed one; a
+scenario's name is checked against it when the file is read)."""
 VERTICAL_ENDS_MAX_ACCEL_M_S2 = 100.0
 """Highest peak vertical acceleration of a swing's straight rise or descent
 (``landing_height_m`` over ``liftoff_s`` or ``landing_s``), m/s^2."""
@@ -156,10 +155,11 @@ class WalkConfig:
         check_range("height_transition_s", self.height_transition_s, 0.0, 5.0, unit="s")
         for name in ("dt_s", "tail_s", "stop_transition_s", "gravity_m_s2"):
             check_range(name, getattr(self, name), 0.0, low_open=True)
-        try:
-            _REGISTRY.check(self.generator)
-        except UnknownComponentError as err:
-            raise FieldError("generator", str(err)) from None
+        require(
+            isinstance(self.generator, str) and bool(self.generator),
+            "generator",
+            "must name a pattern generator",
+        )
         for name in ("lip_weight_position", "lip_weight_velocity"):
             check_range(name, getattr(self, name), 0.0)
         require(

@@ -1,4 +1,4 @@
-"""walker's own pattern generators as components (:mod:`walker.components.generator`).
+"""walker's own pattern generators as components (:mod:`walker.planning.generator`).
 
 * ``cart_table``: Nishiwaki's tridiagonal solve of the cart-table ZMP equation
   (:func:`~walker.planning.pattern.solve_pattern`), with the multi-body correction;
@@ -12,8 +12,8 @@ from __future__ import annotations
 
 from typing import Any
 
-from walker.components.generator import GeneratorContext, PatternRequest
 from walker.planning import lip
+from walker.planning.generator import GeneratorContext, GeneratorFactory, PatternRequest
 from walker.planning.pattern import Pattern, solve_pattern
 from walker.planning.schedule import build_schedule, sample_schedule
 
@@ -76,3 +76,8 @@ class LipGenerator:
                 r.com_now_xy, r.com_next_xy, r.com_before_xy,
             )  # fmt: skip
         return self.transitions.solve(r)
+
+
+BUILTIN: dict[str, GeneratorFactory] = {"cart_table": CartTableGenerator, "lip": LipGenerator}
+"""walker's own generators by name: what the planner uses when no factory is handed in
+(the registry, :data:`walker.components.GENERATORS`, lists the same under these names)."""

@@ -5,8 +5,10 @@ At every touchdown (one step cycle) it lands the step, plans the next three foot
 from the newest joystick command, and solves a new horizon that starts at the executing
 pattern's CoM position and velocity. Replanning reads as
 ``(old pattern, t, new steps) -> new pattern``. ``config.generator`` names the
-generator, a component (:mod:`walker.components.generator`) resolved through
-:data:`walker.components.registry.GENERATORS`: walker's own are the cart-table solve, to
+generator, a component (:mod:`walker.planning.generator`). The planner looks nothing up:
+the code that builds a run resolves the name (:data:`walker.components.GENERATORS`) and
+hands the factory in; without one, walker's own are used by name
+(:data:`walker.planning.generators.BUILTIN`). walker's own are the cart-table solve, to
 which an optional corrector (the multi-body ZMP correction, which needs MuJoCo) is
 applied, and the book's uncorrected 3D-LIP generator (:mod:`walker.planning.lip`),
 which uses the cart-table solve, uncorrected, for the transitions it cannot make
@@ -17,17 +19,10 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
-from walker.components.generator import (
-    Corrector,
-    GeneratorComponent,
-    GeneratorContext,
-    PatternRequest,
-)
-from walker.components.registry import GENERATORS
+from walker.errors import UnknownComponentError
 from walker.planning.config import WalkConfig
 from walker.planning.footsteps import (
     ClippedStep,
@@ -43,10 +38,16 @@ from walker.planning.footsteps import (
     other_side,
 )
 from walker.planning.footsteps.terrain_fit import fit_footstep
+from walker.planning.generator import (
+    Corrector,
+    GeneratorComponent,
+    GeneratorContext,
+    GeneratorFactory,
+    PatternRequest,
+)
+from walker.planning.generators import BUILTIN
 from walker.planning.pattern import Pattern
-
-if TYPE_CHECKING:
-    from walker.terrain import Terrain
+from walker.terrain import Terrain
 
 HORIZON_STEPS = 3
 __all__ = ["HORIZON_STEPS", "Corrector", "OnlinePlanner", "Regeneration"]
@@ -104,9 +105,13 @@ class OnlinePlanner:
         terrain: The known terrain, or ``None`` on the flat floor: every planned
             landing is then moved along its heading until its sole lies on one surface
             (:func:`~walker.planning.footsteps.terrain_fit.fit_footstep`).
+        generator: The factory of the generator ``config.generator`` names, called
+            once as ``factory(config.generator_params, GeneratorContext(...))``;
+            ``None`` for walker's own (``cart_table``, ``lip``).
 
     Raises:
-        UnknownComponentError: No generator ``config.generator`` is installed.
+        UnknownComponentError: ``config.generator`` is not walker's own and no
+            factory was handed in.
     """
 
     def __init__(
@@ -120,6 +125,7 @@ class OnlinePlanner:
         max_steps: int | None = None,
         corrector: Corrector | None = None,
         terrain: Terrain | None = None,
+        generator: GeneratorFactory | None = None,
     ) -> None:
         self.config = config
         self.terrain = terrain
@@ -129,7 +135,12 @@ class OnlinePlanner:
         self.first_swing: Side = first_swing
         self.max_steps = max_steps
         self.corrector = corrector
-        factory = GENERATORS.factory(config.generator)
+        factory = generator if generator is not None else BUILTIN.get(config.generator)
+        if factory is None:
+            raise UnknownComponentError(
+                f"generator {config.generator!r} is not walker's own "
+                f"({', '.join(BUILTIN)}); hand its factory in"
+            )
         self.generator: GeneratorComponent = factory(
             config.generator_params, GeneratorContext(config, corrector)
         )

@@ -35,8 +35,9 @@ import numpy as np
 
 from walker.errors import ModelError
 from walker.robots.description import SIDES, RobotDescription
+from walker.robots.leg_ik import NumericLegIk, leg_chain
+from walker.robots.terrain_build import add_terrain
 from walker.terrain import Terrain
-from walker.terrain.build import add_terrain
 
 ROOT_JOINT = "root"
 SOLE_SITE = {"left": "left_sole", "right": "right_sole"}
@@ -354,12 +355,10 @@ def _add_robot_elements(description: RobotDescription, spec: mujoco.MjSpec) -> N
 def _home_keyframe(description: RobotDescription, model: mujoco.MjModel) -> np.ndarray:
     """The home configuration: soles flat under the hips, CoM at the home height.
 
-    The legs come from the numeric leg IK (:class:`walker.control.leg_ik.NumericLegIk`);
+    The legs come from the numeric leg IK (:class:`walker.robots.leg_ik.NumericLegIk`);
     the pelvis is moved until the CoM is at ``home_com_height_m`` above the middle of
     the soles (a fixed-point iteration: the CoM moves with the pelvis nearly 1:1).
     """
-    from walker.control.leg_ik import NumericLegIk, leg_chain
-
     data = mujoco.MjData(model)
     free = next(
         j
@@ -544,7 +543,7 @@ def build_model(description: RobotDescription, terrain: Terrain | None = None) -
 
     Args:
         description: The robot.
-        terrain: Ground features to lay on the floor (:mod:`walker.terrain.build`);
+        terrain: Ground features to lay on the floor (:mod:`walker.robots.terrain_build`);
             ``None`` or a flat terrain: the robot's own model, unchanged.
 
     Raises:

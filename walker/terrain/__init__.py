@@ -2,7 +2,7 @@
 
 :mod:`walker.terrain.features` holds one frozen record per kind of feature (pure
 numpy), :mod:`walker.terrain.terrain` the terrain and its query (height and normal at
-a point), and :mod:`walker.terrain.build` lays it into a MuJoCo spec.
+a point), and :mod:`walker.robots.terrain_build` lays it into a MuJoCo spec.
 """
 
 from walker.terrain.features import (

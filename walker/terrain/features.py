@@ -4,7 +4,7 @@ Every feature lies across the walking direction, at a distance ``start_x_m`` alo
 world x axis, centred on y = 0 over ``width_m``; the robot starts on the flat floor at
 x = 0. Each one knows its own ground height :math:`z = h(x, y)` (metres above the
 floor, zero outside it) and its slope :math:`\\nabla h`, so the same record builds the
-MuJoCo geometry (:mod:`walker.terrain.build`), draws the log's scene and answers the
+MuJoCo geometry (:mod:`walker.robots.terrain_build`), draws the log's scene and answers the
 planner's terrain query (:class:`~walker.terrain.terrain.Terrain`).
 
 The features (pure numpy; no MuJoCo here):
@@ -33,7 +33,7 @@ from typing import Literal
 
 import numpy as np
 
-from walker.planning.validation import check_range, require
+from walker.validation import check_range, require
 
 Kind = Literal["step", "stairs", "slope", "rough", "friction"]
 

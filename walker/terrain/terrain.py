@@ -20,8 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from walker.planning.validation import require
 from walker.terrain.features import FLOOR_MU, Feature, Friction, Rough, Slope, Stairs, Step
+from walker.validation import require
 
 Surface = Step | Stairs | Slope | Rough
 """A feature with a surface of its own."""

@@ -33,6 +33,10 @@ def bench_env(env_id: str, steps: int, **kwargs: Any) -> EnvBench:
     """
     import gymnasium
 
+    from walker.frontends.env_registration import register_envs
+
+    register_envs()
+
     try:
         env = gymnasium.make(env_id, **kwargs)
     except Exception as exc:

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 from walker.frontends.drive.bindings import Action, Axis, button_action, key_action, stick
 from walker.frontends.drive.events import DriveEvent, EventKind
 from walker.planning.footsteps import StepLimits, WalkParameters
-from walker.planning.validation import check_range
+from walker.validation import check_range
 
 
 @dataclass(frozen=True)

@@ -11,6 +11,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from walker.components.registry import GENERATORS as GENERATOR_REGISTRY
 from walker.control.multibody import MultibodyZmp
 from walker.control.simulation import robot_step_limits
 from walker.control.terrain_targets import KnownTerrainTargets
@@ -104,6 +105,7 @@ def plan_scenario(
     planner = OnlinePlanner(
         config, limits, left, right, com_xy, config.first_swing, config.max_steps,
         corrector=corrector, terrain=None if known.flat else known,
+        generator=GENERATOR_REGISTRY.factory(config.generator),
     )  # fmt: skip
     dt = config.dt_s
     end_index = grid_index(scenario.duration_s, dt)

@@ -8,7 +8,7 @@ from collections.abc import Iterable
 
 import numpy as np
 
-from walker.control.leg_ik import rot_z
+from walker.components.registry import GENERATORS as GENERATOR_REGISTRY
 from walker.control.multibody import MultibodyZmp
 from walker.control.simulation import robot_step_limits
 from walker.frontends.plan.regenerations import home_stance, offline_regenerations
@@ -16,6 +16,7 @@ from walker.model import SIDES, RobotModel
 from walker.planning.config import WalkConfig
 from walker.planning.online import OnlinePlanner
 from walker.planning.pattern import Pattern
+from walker.robots.leg_ik import rot_z
 from walker.scenario import Scenario
 
 REACH_MARGIN_M = 1e-3
@@ -75,8 +76,9 @@ def _uncorrected_patterns(
     left, right, com_xy = home_stance(robot)
     limits = robot_step_limits(robot, float(np.linalg.norm(left.xy - right.xy)))
     planner = OnlinePlanner(
-        config, limits, left, right, com_xy, config.first_swing, config.max_steps
-    )
+        config, limits, left, right, com_xy, config.first_swing, config.max_steps,
+        generator=GENERATOR_REGISTRY.factory(config.generator),
+    )  # fmt: skip
     return [r.pattern for r in offline_regenerations(scenario, planner)]
 
 

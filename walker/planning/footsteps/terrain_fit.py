@@ -23,7 +23,6 @@ Pure numpy on the terrain's analytic height and normal; no MuJoCo.
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -32,9 +31,7 @@ from walker.planning.footsteps.footstep import Footstep
 from walker.planning.footsteps.parameters import StepLimits
 from walker.planning.footsteps.planner import clip_footstep
 from walker.planning.footsteps.support_frame import as_walk_parameters, pose_in_support
-
-if TYPE_CHECKING:
-    from walker.terrain import Terrain
+from walker.terrain import Terrain
 
 FIT_TOLERANCE_M = 0.002
 """Largest departure of the ground under a sole from one plane, m."""
