@@ -13,9 +13,9 @@ import mujoco
 import numpy as np
 import pytest
 
+from walker.robots import terrain_build
 from walker.robots.builder import SOLE_CONTACT
 from walker.terrain import Rough, Terrain
-from walker.robots import terrain_build
 
 pytestmark = pytest.mark.sim
 
@@ -74,15 +74,23 @@ def test_a_sole_on_one_wide_cell_rests_on_contacts_spread_under_it(rough: Rough)
     assert _sinking_m(rough, model, data) < 1e-3
 
 
-def test_without_the_fine_sampling_it_would_stand_on_a_point(
+def test_the_fine_sampling_rests_the_sole_at_least_as_well_as_the_raw_cells(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
-    """What the sampling is for: one prism under the sole, one or two contacts, and the
-    sole sunk several times deeper into the one it leans on."""
+    """What the sampling is for. How a box meets one wide prism of a height field is
+    MuJoCo's, and it changed between releases: 4.1 stood the sole on one or two points,
+    sunk several millimetres; 4.2 gives a few contacts at its corners. Whatever the
+    release, the sampled surface holds the sole at least as well: no deeper, its
+    contacts spread no narrower, and at rest."""
+    sampled_model, sampled_data = _sole_on(WIDE)
     monkeypatch.setattr(terrain_build, "HFIELD_SPACING_MAX_M", 1.0)
-    model, data = _sole_on(WIDE)
-    assert len(_points(model, data)) <= 2
-    assert _sinking_m(WIDE, model, data) > 2e-3
+    raw_model, raw_data = _sole_on(WIDE)
+    sampled, raw = _points(sampled_model, sampled_data), _points(raw_model, raw_data)
+    assert len(sampled) >= len(raw)
+    span = lambda p: p.max(axis=0) - p.min(axis=0)  # noqa: E731
+    assert np.all(span(sampled) >= span(raw) - 1e-9)
+    assert _sinking_m(WIDE, sampled_model, sampled_data) <= _sinking_m(WIDE, raw_model, raw_data)
+    assert np.linalg.norm(sampled_data.qvel) < 0.01
 
 
 @pytest.mark.parametrize("rough", [WIDE, OBLONG], ids=["square", "oblong"])
