@@ -4,9 +4,5 @@
 environments register with ``import walker.envs``.
 """
 
-from importlib.metadata import PackageNotFoundError, version
-
-try:
-    __version__ = version("walker")
-except PackageNotFoundError:  # running from a source tree that is not installed
-    __version__ = "0.0.0+unknown"
+__version__ = "0.2.0"
+"""walker's version, the one place it is written (``pyproject.toml`` reads it)."""

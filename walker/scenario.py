@@ -41,6 +41,7 @@ from typing import Any, Literal
 from walker.components.registry import GENERATORS, STABILIZERS, Registry
 from walker.components.settings import StabilizerGains
 from walker.control.episode import Push
+from walker.data import resolve, shipped_names
 from walker.errors import (
     FieldError,
     ScenarioError,
@@ -718,7 +719,8 @@ def load_scenario(
     """Read and parse a scenario file.
 
     Args:
-        path: The ``.toml`` file.
+        path: The ``.toml`` file, or a shipped scenario's name (``"forward"``,
+            ``"terrain/stairs_known"``, :func:`walker.data.resolve`).
         body_names: The model's body names; when given, every push must name one.
 
     Returns:
@@ -728,11 +730,14 @@ def load_scenario(
         ScenarioError: The file is missing, a directory, unreadable, or invalid (see
             :func:`parse_scenario`).
     """
-    path = os.fspath(path)
+    path = resolve(path)
     if os.path.isdir(path):
         raise ScenarioError(path, None, "is a directory; expected a scenario .toml file")
     if not os.path.exists(path):
-        raise ScenarioError(path, None, "no such file; expected a scenario .toml file")
+        shipped = ", ".join(n for n in shipped_names() if not n.startswith("sweeps/"))
+        raise ScenarioError(
+            path, None, f"no such file, nor a shipped scenario of that name (shipped: {shipped})"
+        )
     try:
         with open(path, encoding="utf-8") as f:
             text = f.read()

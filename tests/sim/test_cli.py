@@ -17,6 +17,7 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+import mujoco
 import pytest
 
 import walker
@@ -82,7 +83,9 @@ def assert_one_error_line(proc: subprocess.CompletedProcess[str], *needles: str)
 def test_version() -> None:
     proc = walker_cli("--version")
     assert proc.returncode == 0
-    assert proc.stdout.strip() == f"walker {walker.__version__}"
+    line = proc.stdout.strip()
+    assert line.startswith(f"walker {walker.__version__} (mujoco {mujoco.__version__}, mink ")
+    assert "example-robot-data " in line and len(proc.stdout.splitlines()) == 1
 
 
 def test_help_lists_the_subcommands() -> None:

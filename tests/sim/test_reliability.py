@@ -204,7 +204,7 @@ BAD_SCENARIOS: dict[str, tuple[str | None, str | None, tuple[str, ...]]] = {
         "push[0].body",
         ("no body 'torso' in the model", "allowed: world, pelvis", "left_foot"),
     ),
-    "no_such_file": (None, None, ("no such file", "scenario .toml file")),
+    "no_such_file": (None, None, ("no such file, nor a shipped scenario", "shipped: backward")),
     "directory": ("", None, ("is a directory", "scenario .toml file")),
 }
 

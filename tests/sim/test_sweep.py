@@ -156,7 +156,7 @@ def test_ray_missing_exits_2(
 
     monkeypatch.setitem(sys.modules, "ray", None)  # import ray raises ImportError
     assert main(["sweep", str(SMOKE), "--backend", "ray"]) == 2
-    assert "pip install -e '.[ray]'" in capsys.readouterr().err
+    assert "pip install 'walker[ray]'" in capsys.readouterr().err
 
 
 def test_export_case_is_a_standalone_scenario(smoke: Sweep, tmp_path: Path) -> None:

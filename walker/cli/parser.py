@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import importlib.metadata
 import textwrap
 
 import walker
@@ -21,6 +22,23 @@ ROBOT_HELP = (
 )
 
 
+VERSIONED = ("mujoco", "mink", "example-robot-data")
+"""The packages whose versions ``walker --version`` prints beside walker's own: what a
+run's figures depend on."""
+
+
+def version_line() -> str:
+    """``walker 0.2.0 (mujoco 4.2.0, mink 1.3.0, example-robot-data 6.0.0)``; a package
+    that is not installed reads "not installed"."""
+    parts = []
+    for name in VERSIONED:
+        try:
+            parts.append(f"{name} {importlib.metadata.version(name)}")
+        except importlib.metadata.PackageNotFoundError:
+            parts.append(f"{name} not installed")
+    return f"walker {walker.__version__} ({', '.join(parts)})"
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``walker`` command."""
     parser = argparse.ArgumentParser(
@@ -29,7 +47,7 @@ def build_parser() -> argparse.ArgumentParser:
         epilog="Exit codes: 0 passed, 1 failed, fell or diverged, 2 bad input, 3 internal "
         "error, 130 SIGINT, 143 SIGTERM.",
     )
-    parser.add_argument("--version", action="version", version=f"walker {walker.__version__}")
+    parser.add_argument("--version", action="version", version=version_line())
     parser.add_argument("--debug", action="store_true", help="show tracebacks of errors")
     # Accept --debug after the subcommand too, without overriding it when absent there.
     common = argparse.ArgumentParser(add_help=False)

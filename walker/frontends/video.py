@@ -16,7 +16,7 @@ VIDEO_FPS = 30
 VIDEO_SIZE = (480, 640)  # height, width in pixels
 VIDEO_CAMERA = {"distance": 2.5, "azimuth": 140.0, "elevation": -15.0}
 VIDEO_DEPENDENCY_MESSAGE = (
-    "--video needs imageio and imageio-ffmpeg: pip install imageio imageio-ffmpeg"
+    "--video needs the video extra (imageio-ffmpeg's bundled ffmpeg): pip install 'walker[video]'"
 )
 
 _GL_ERRORS = (mujoco.FatalError, RuntimeError, ImportError, AttributeError, OSError)

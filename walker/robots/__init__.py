@@ -9,6 +9,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+from walker.data import models_dir as shipped_models_dir
 from walker.errors import DescriptionError
 from walker.robots.description import RobotDescription, load_description
 
@@ -17,11 +18,11 @@ DEFAULT_ROBOT = "hrp2l"
 
 
 def models_dir() -> Path:
-    """``models/`` of this checkout, or ``$WALKER_MODELS`` when set."""
+    """The shipped robots (:func:`walker.data.models_dir`), or ``$WALKER_MODELS`` when set."""
     env = os.environ.get("WALKER_MODELS")
     if env:
         return Path(env)
-    return Path(__file__).resolve().parents[2] / "models"
+    return shipped_models_dir()
 
 
 def robot_names() -> tuple[str, ...]:

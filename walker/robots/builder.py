@@ -56,7 +56,7 @@ FEET_CONTACT_SENSOR = "feet_contact"
 """Whether the two soles touch each other: a ``contact`` sensor between them."""
 HOME_KEY = "home"
 FLOOR_GEOM = "floor"
-ROBOTS_EXTRA = "pip install -e '.[robots]'"
+ROBOTS_EXTRA = "pip install 'walker[robots]'"
 
 SOLE_THICKNESS_M = 0.02
 """Height of the sole collision box (its bottom face is the sole)."""

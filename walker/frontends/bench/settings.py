@@ -7,10 +7,10 @@ import math
 import statistics
 import sys
 from dataclasses import dataclass
-from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[3]
-SCENARIO_DIR = ROOT / "scenarios"
+from walker.data import scenarios_dir
+
+SCENARIO_DIR = scenarios_dir()
 FORWARD = SCENARIO_DIR / "forward.toml"
 STROLL = SCENARIO_DIR / "stroll.toml"
 STAIRS = SCENARIO_DIR / "terrain" / "stairs_known.toml"

@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from walker.data import resolve, shipped_names
 from walker.errors import FieldError, WalkerError
 from walker.frontends.sweep.keys import apply_overrides, check_key, flatten_table, sweep_error
 from walker.scenario_toml import dump_scenario
@@ -143,9 +144,12 @@ def load_sweep(path: str | os.PathLike[str]) -> Sweep:
     from walker.frontends.random_joystick import command_table, random_commands
     from walker.scenario import COMPONENT_KEYS, check_component, parse_scenario
 
-    path = os.fspath(path)
+    path = resolve(path)
     if not os.path.isfile(path):
-        raise sweep_error(path, None, "no such file; expected a sweep .toml file")
+        shipped = ", ".join(shipped_names("sweeps"))
+        raise sweep_error(
+            path, None, f"no such file, nor a shipped sweep of that name (shipped: {shipped})"
+        )
     try:
         with open(path, "rb") as f:
             data = tomllib.load(f)

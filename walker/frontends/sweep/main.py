@@ -25,7 +25,9 @@ def main_sweep(args: argparse.Namespace) -> int:
         try:
             import ray  # noqa: F401
         except ImportError:
-            raise WalkerError("--backend ray needs Ray: pip install -e '.[ray]'") from None
+            raise WalkerError(
+                "--backend ray needs the ray extra: pip install 'walker[ray]'"
+            ) from None
     sweep = load_sweep(args.sweep)
     out = Path(args.out) if args.out else Path("logs") / "sweeps" / sweep.name
     if out.exists() and not out.is_dir():

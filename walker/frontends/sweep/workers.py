@@ -155,7 +155,7 @@ def run_ray(
     try:
         import ray
     except ImportError:
-        raise WalkerError("--backend ray needs Ray: pip install -e '.[ray]'") from None
+        raise WalkerError("--backend ray needs the ray extra: pip install 'walker[ray]'") from None
     try:
         # ray.init replaces the sweep's SIGTERM handler with its own, which raises
         # SystemExit (once a local node runs, after killing its processes).
