@@ -11,6 +11,7 @@ the addresses, which are looked up by name once.
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import functools
 import hashlib
 import os
@@ -23,7 +24,7 @@ import mujoco
 import numpy as np
 
 from walker.components.settings import StabilizerGains
-from walker.errors import ModelError
+from walker.errors import DescriptionError, FieldError, ModelError
 from walker.planning.footsteps import Side
 from walker.robots import DEFAULT_ROBOT, find_description, models_dir
 from walker.robots.builder import (
@@ -160,6 +161,40 @@ def closed_form_geometry(chain: LegChain) -> LegGeometry | None:
     )
 
 
+def check_stabilizer_table(description: RobotDescription) -> None:
+    """Check a description's ``[walk.stabilizer]`` table against
+    :class:`~walker.components.settings.StabilizerGains`: every key one of its fields,
+    of its type, in its range.
+
+    Raises:
+        DescriptionError: Naming the robot.toml and the dotted key.
+    """
+    where = str(description.path)
+    fields = {f.name: f for f in dataclasses.fields(StabilizerGains) if f.name != "kind_params"}
+    defaults = StabilizerGains()
+    for key, value in description.stabilizer.items():
+        dotted = f"walk.stabilizer.{key}"
+        if key not in fields:
+            close = difflib.get_close_matches(key, fields, n=1)
+            hint = f"did you mean {close[0]!r}? " if close else ""
+            raise DescriptionError(
+                where, dotted, f"unknown key; {hint}allowed: {', '.join(fields)}"
+            )
+        default = getattr(defaults, key)
+        if isinstance(default, bool):
+            ok, kind = isinstance(value, bool), "true or false"
+        elif isinstance(default, str):
+            ok, kind = isinstance(value, str), "a string"
+        else:
+            ok, kind = not isinstance(value, bool) and isinstance(value, int | float), "a number"
+        if not ok:
+            raise DescriptionError(where, dotted, f"must be {kind}, got {value!r}")
+    try:
+        StabilizerGains(**description.stabilizer)
+    except FieldError as err:
+        raise DescriptionError(where, f"walk.stabilizer.{err.key}", err.message) from None
+
+
 class RobotModel:
     """A compiled robot with the addresses walker needs, looked up by name once.
 
@@ -184,6 +219,7 @@ class RobotModel:
             if isinstance(robot, RobotDescription)
             else find_description(robot or DEFAULT_ROBOT)
         )
+        check_stabilizer_table(description)
         if path is not None:
             scene = Path(path)
             if scene.is_dir():

@@ -133,7 +133,7 @@ def _with_robot_gains(scenario: Scenario, robot: RobotModel) -> Scenario:
 
 
 def _check_bodies(scenario: Scenario, robot: RobotModel) -> None:
-    names = robot.body_names
+    names = [name for name in robot.body_names if name != "world"]
     for i, push in enumerate(scenario.pushes):
         if push.body not in names:
             raise ScenarioError(

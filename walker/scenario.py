@@ -33,7 +33,7 @@ import dataclasses
 import difflib
 import math
 import os
-import tomllib
+import re
 from collections.abc import Collection, Mapping
 from dataclasses import dataclass
 from typing import Any, Literal
@@ -53,8 +53,9 @@ from walker.planning.config import WalkConfig
 from walker.planning.footsteps import StepLimits, WalkParameters, check_finite, check_reach
 from walker.robots import DEFAULT_ROBOT, find_description, robot_names
 from walker.robots.description import RobotDescription
-from walker.terrain import FEATURES, Feature, Terrain
+from walker.terrain import FEATURES, Feature, Stairs, Terrain
 from walker.terrain.features import SLOPE_ANGLE_MAX_DEG
+from walker.tomlfile import MAX_BYTES, load_toml
 from walker.validation import check_range, require
 
 _REACH_KEYS = ("sx_min_m", "sx_max_m", "sy_min_m", "sy_max_m", "stheta_max_rad")
@@ -77,6 +78,11 @@ NO_FALL = "no_fall"
 """The boolean expectation; it reads ``metrics["fell"]``."""
 
 Bound = Literal["max", "min", "equal"]
+
+
+NAME_MAX = 100
+"""The longest scenario name (it names the default log, ``logs/<name>.mcap``)."""
+NAME_PATTERN = re.compile(rf"[^.\x00-\x1f\x7f/\\][^\x00-\x1f\x7f/\\]{{0,{NAME_MAX - 1}}}")
 
 
 @dataclass(frozen=True)
@@ -219,6 +225,13 @@ class Scenario:
 
     def __post_init__(self) -> None:
         require(bool(self.name.strip()), "name", "must be a non-empty string")
+        require(
+            NAME_PATTERN.fullmatch(self.name) is not None,
+            "name",
+            f"names the default log logs/<name>.mcap: 1 to {NAME_MAX} characters, no "
+            f"control character, '/' or '\\', not starting with '.'; got {self.name[:40]!r}"
+            + ("..." if len(self.name) > 40 else ""),
+        )
         require(bool(self.description.strip()), "description", "must be a non-empty string")
         check_range("duration_s", self.duration_s, 0.0, 3600.0, low_open=True, unit="s")
         require(self.seed >= 0, "seed", f"got {self.seed}; allowed an integer >= 0")
@@ -567,9 +580,13 @@ def _parse_push(path: str, index: int, data: object, body_names: Collection[str]
     prefix = f"push[{index}]"
     table = _Table(path, prefix, data, _PUSH_KEYS)
     body = table.string("body")
+    if body == "world":
+        raise table.error("body", "the world body cannot be pushed; name one of the robot's")
     if body_names is not None and body not in body_names:
         raise table.error(
-            "body", f"no body {body!r} in the model; allowed: {', '.join(body_names)}"
+            "body",
+            f"no body {body!r} in the model; allowed: "
+            + ", ".join(b for b in body_names if b != "world"),
         )
     force = table.get("force_n", _REQUIRED, "3 numbers [fx, fy, fz] in N")
     if (
@@ -640,11 +657,20 @@ def _parse_feature(path: str, index: int, data: object) -> Feature:
         raise table.error(file_key, message) from None
 
 
-def _parse_terrain(path: str, data: object) -> Terrain:
+def _parse_terrain(path: str, data: object, description: RobotDescription) -> Terrain:
     table = _Table(path, "terrain", data, _TERRAIN_KEYS)
     features = tuple(
         _parse_feature(path, i, entry) for i, entry in enumerate(table.array_of_tables("feature"))
     )
+    sole_m = description.sole.length_m
+    for i, feature in enumerate(features):
+        if isinstance(feature, Stairs) and feature.run_m < sole_m:
+            raise ScenarioError(
+                path,
+                f"terrain.feature[{i}].run_m",
+                f"got {feature.run_m:g} m; a tread holds the whole sole: at least "
+                f"{sole_m:g} m on {description.name}",
+            )
     return _build(path, "terrain", Terrain, features=features)  # type: ignore[no-any-return]
 
 
@@ -666,10 +692,7 @@ def parse_scenario(
             type or out of range.
     """
     path = str(path)
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as err:
-        raise ScenarioError(path, None, f"invalid TOML: {err}") from None
+    data = load_toml(text, path, ScenarioError)
     top = _Table(path, "", data, _TOP_KEYS)
     robot_name = top.string("robot", DEFAULT_ROBOT)
     if robot_name not in robot_names():
@@ -709,7 +732,7 @@ def parse_scenario(
         text=text,
         path=path,
         robot=robot_name,
-        terrain=_parse_terrain(path, data.get("terrain", {})),
+        terrain=_parse_terrain(path, data.get("terrain", {}), description),
     )
 
 
@@ -740,7 +763,7 @@ def load_scenario(
         )
     try:
         with open(path, encoding="utf-8") as f:
-            text = f.read()
+            text = f.read(MAX_BYTES + 1)  # a larger file is refused, not read whole
     except UnicodeDecodeError as err:
         raise ScenarioError(path, None, f"not UTF-8 text: {err.reason}") from None
     except OSError as err:

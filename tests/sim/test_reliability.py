@@ -202,7 +202,7 @@ BAD_SCENARIOS: dict[str, tuple[str | None, str | None, tuple[str, ...]]] = {
     "push_on_unknown_body": (
         STAND_1S + '[[push]]\nbody = "torso"\nforce_n = [0, 50, 0]\nt_s = 0.2\nduration_s = 0.1\n',
         "push[0].body",
-        ("no body 'torso' in the model", "allowed: world, pelvis", "left_foot"),
+        ("no body 'torso' in the model", "allowed: pelvis", "left_foot"),
     ),
     "no_such_file": (None, None, ("no such file, nor a shipped scenario", "shipped: backward")),
     "directory": ("", None, ("is a directory", "scenario .toml file")),

@@ -6,7 +6,9 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import shutil
 from pathlib import Path
+from typing import Any
 
 import gymnasium as gym
 import mujoco
@@ -21,7 +23,7 @@ from walker.frontends.plan import home_stance, offline_regenerations
 from walker.model import SIDES, RobotModel
 from walker.planning.online import OnlinePlanner
 from walker.retarget import scenario_for_robot
-from walker.robots import models_dir, robot_names
+from walker.robots import find_description, models_dir, robot_names
 from walker.robots.builder import COLLISION_GROUP, SOLE_GEOM, build_legs_model
 from walker.robots.description import load_description, parse_description
 from walker.robots.leg_ik import NumericLegIk, chain_forward, leg_ik, rot_z
@@ -220,7 +222,8 @@ def _description_text(name: str) -> str:
 
 def test_a_misspelled_joint_is_named_with_the_models_joints(tmp_path: Path) -> None:
     text = _description_text("g1").replace('"left_knee_joint"', '"left_kne_joint"')
-    path = tmp_path / "robot.toml"
+    path = tmp_path / "g1" / "robot.toml"
+    path.parent.mkdir()
     path.write_text(text, encoding="utf-8")
     with pytest.raises(ModelError) as info:
         RobotModel(robot=load_description(path))
@@ -234,9 +237,73 @@ def test_a_robot_whose_package_is_missing_names_the_extra(tmp_path: Path) -> Non
     text = _description_text("talos").replace(
         'package = "example-robot-data"', 'package = "no-such-robot-package"'
     )
-    description = parse_description(text, tmp_path / "robot.toml")
+    description = parse_description(text, tmp_path / "talos" / "robot.toml")
     with pytest.raises(ModelError, match=r"not installed; install the robots extra: pip install"):
         RobotModel(robot=description)
+
+
+def test_a_robot_named_unlike_its_folder_is_refused(tmp_path: Path) -> None:
+    text = _description_text("hrp2l").replace('name = "hrp2l"', 'name = "../../etc/passwd"')
+    with pytest.raises(DescriptionError, match=r"name: must be the robot's folder name, 'hrp2l'"):
+        parse_description(text, tmp_path / "hrp2l" / "robot.toml")
+
+
+def test_a_robot_folder_is_walked_by_its_path(tmp_path: Path) -> None:
+    folder = tmp_path / "mine"
+    shutil.copytree(models_dir() / "hrp2l", folder)
+    toml = folder / "robot.toml"
+    toml.write_text(toml.read_text().replace('name = "hrp2l"', 'name = "mine"'))
+    robot = RobotModel(robot=find_description(f"{folder}/"))
+    assert robot.name == "mine" and robot.description.path == toml.resolve()
+    with pytest.raises(DescriptionError, match="no robot.toml at"):
+        find_description(str(tmp_path / "nowhere") + "/")
+
+
+@pytest.mark.parametrize(
+    ("edit", "message"),
+    [
+        (lambda t: t + '\n[walk.stabilizer]\nbogus = 1\n', "walk.stabilizer.bogus: unknown key"),
+        (lambda t: t + '\n[walk.stabilizer]\ndcm_gain = "x"\n',
+         "walk.stabilizer.dcm_gain: must be a number, got 'x'"),
+        (lambda t: t + '\n[walk.stabilizer]\ndcm_gain = 0.5\n', "walk.stabilizer.dcm_gain: got"),
+        (lambda t: t.replace('"left_hip_yaw", "left_hip_roll"', '"left_hip_roll", "left_hip_yaw"'),
+         "legs.left: joint 'left_hip_yaw' is not below 'left_hip_roll_link'"),
+        (lambda t: t.replace("left = [", "LEFT = [").replace("right = [", "left = [")
+         .replace("LEFT = [", "right = ["), "legs: the left leg's joints are on the right"),
+        (lambda t: t.replace("stheta_max_deg = 30.0", "stheta_max_deg = 95.0"),
+         "walk.reach.stheta_max_deg: got 95 deg; allowed (0, 90) deg"),
+    ],
+)  # fmt: skip
+def test_a_description_is_checked_against_the_gains_and_the_model(
+    tmp_path: Path, edit: Any, message: str
+) -> None:
+    folder = tmp_path / "hrp2l"
+    shutil.copytree(models_dir() / "hrp2l", folder)
+    toml = folder / "robot.toml"
+    toml.write_text(edit(toml.read_text()))
+    with pytest.raises(DescriptionError) as info:
+        RobotModel(robot=load_description(toml))
+    assert str(info.value).startswith(f"{toml}: ") and message in str(info.value)
+
+
+@pytest.mark.parametrize(
+    ("edit", "message"),
+    [
+        (lambda x: x.replace('timestep="0.001"', 'timestep="0"'),
+         "option timestep must be positive, got 0"),
+        (lambda x: x.replace('mass="6.0"', 'mass="nan"', 1), "has a mass that is not finite"),
+    ],
+)  # fmt: skip
+def test_a_model_files_problem_names_the_model_file(
+    tmp_path: Path, edit: Any, message: str
+) -> None:
+    folder = tmp_path / "hrp2l"
+    shutil.copytree(models_dir() / "hrp2l", folder)
+    xml = folder / "hrp2l.xml"
+    xml.write_text(edit(xml.read_text()))
+    with pytest.raises(ModelError) as info:
+        RobotModel(robot=load_description(folder / "robot.toml"))
+    assert str(info.value).startswith(f"{folder / 'scene.xml'}: ") and message in str(info.value)
 
 
 def test_an_unknown_robot_lists_the_installed_ones() -> None:

@@ -107,17 +107,19 @@ def test_resume_after_an_interruption_gives_the_same_rows(
 
 def test_a_raising_case_is_an_error_row(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     sweep_file = tmp_path / "bad_case.toml"
-    forward = (ROOT / "scenarios" / "forward.toml").as_posix()
+    pushed = (ROOT / "scenarios" / "push_forward.toml").as_posix()
+    # Each value is a valid scenario on its own; the body is looked up in the model only
+    # when the case runs.
     sweep_file.write_text(
-        f'base = "{forward}"\nseed = 3\n[set]\n"duration_s" = 2.0\n'
-        '[[axis]]\nkey = "walk.single_support_s"\nvalues = [0.7, -1.0]\n'
+        f'base = "{pushed}"\nseed = 3\n[set]\n"duration_s" = 4.0\n'
+        '[[axis]]\nkey = "push[0].body"\nvalues = ["pelvis", "torso"]\n'
     )
     code, summary = run_sweep(load_sweep(sweep_file), tmp_path / "out", workers=2)
     assert code == 1
     assert summary["finished"] == 2 and summary["errors"] == 1
     rows = comparable(tmp_path / "out")
     assert rows[0]["end_reason"] == "completed" and rows[0]["error"] is None
-    assert rows[1]["end_reason"] == "error" and "walk.single_support_s" in rows[1]["error"]
+    assert rows[1]["end_reason"] == "error" and "push[0].body" in rows[1]["error"]
     assert "case 1 (seed" in capsys.readouterr().err
 
 
@@ -131,13 +133,28 @@ def test_a_raising_case_is_an_error_row(tmp_path: Path, capsys: pytest.CaptureFi
         ('base = "../forward.toml"\n[[axis]]\nkey = "terrain.feature[0].rise_m"\n'
          'values = [0.1]\n', "the base has 0 [[terrain.feature]]"),
         ('base = "../missing.toml"\n', "no scenario file"),
+        ('base = "../forward.toml"\n[[axis]]\nkey = "walk.single_support_s"\n'
+         'values = [0.7, -1.0]\n', "axis[0].values[1]: walk.single_support_s = -1.0 gives"),
+        ('base = "../forward.toml"\n[[axis]]\nkey = "walk.single_support_s"\n'
+         'values = ["fast"]\n', "axis[0].values[0]: walk.single_support_s = 'fast'"),
+        ('base = "../forward.toml"\n[[axis]]\nkey = "seed"\nvalues = [true]\n',
+         "axis[0].values[0]: seed = True gives seed"),
+        ('base = "../push_forward.toml"\n[[axis]]\nkey = "push[0].direction_deg"\n'
+         'values = ["left"]\n', "axis[0].values[0]: push[0].direction_deg = 'left'"),
+        ('base = "../push_forward.toml"\n[[axis]]\nkey = "push[0].impulse_ns"\n'
+         'values = [true]\n', "axis[0].values[0]: push[0].impulse_ns = True"),
+        ('base = "../forward.toml"\n[random_joystick]\nruns = 1000000000\n',
+         "random_joystick.runs: 1000000000 cases; a sweep holds at most 100000"),
+        ('base = "../forward.toml"\n[random_joystick]\ninterval_s = [1e-6, 1e-6]\n',
+         "random_joystick.interval_s"),
         ("base = [\n", "invalid TOML"),
     ],
 )  # fmt: skip
 def test_a_bad_sweep_file_exits_2_in_one_line(tmp_path: Path, text: str, message: str) -> None:
     sweeps = tmp_path / "sweeps"
     sweeps.mkdir()
-    (tmp_path / "forward.toml").write_text((ROOT / "scenarios" / "forward.toml").read_text())
+    for name in ("forward", "push_forward"):
+        (tmp_path / f"{name}.toml").write_text((ROOT / "scenarios" / f"{name}.toml").read_text())
     (sweeps / "bad.toml").write_text(text)
     proc = subprocess.run(
         [sys.executable, "-m", "walker.cli", "sweep", str(sweeps / "bad.toml"),

@@ -13,7 +13,7 @@ from walker.robots import find_description, models_dir, robot_names
 from walker.robots.description import RobotDescription, parse_description
 
 HRP2L = (models_dir() / "hrp2l" / "robot.toml").read_text(encoding="utf-8")
-PATH = Path("/robots/mine/robot.toml")
+PATH = Path("/robots/hrp2l/robot.toml")
 
 
 def _error(text: str) -> DescriptionError:

@@ -5,15 +5,18 @@ from __future__ import annotations
 import argparse
 import importlib.metadata
 import textwrap
+from typing import NoReturn
 
 import walker
 from walker.cli.bench import cmd_bench
+from walker.cli.check import KINDS, cmd_check
 from walker.cli.components import cmd_components
 from walker.cli.drive import cmd_drive
 from walker.cli.plan import cmd_plan
 from walker.cli.report import cmd_report
 from walker.cli.run import cmd_run
 from walker.cli.sweep import cmd_sweep
+from walker.errors import EXIT_BAD_INPUT
 
 MODEL_HELP = "MJCF scene to load instead of the robot's own model (it must use its names)"
 ROBOT_HELP = (
@@ -39,9 +42,17 @@ def version_line() -> str:
     return f"walker {walker.__version__} ({', '.join(parts)})"
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse's parser, with its errors in walker's one line (exit 2): ``walker: error:
+    walker sweep: argument --limit: invalid int value: 'x' (walker sweep --help)``."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_BAD_INPUT, f"walker: error: {self.prog}: {message} ({self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``walker`` command."""
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="walker",
         description="A MuJoCo testbed for closed-loop ZMP-based biped walking.",
         epilog="Exit codes: 0 passed, 1 failed, fell or diverged, 2 bad input, 3 internal "
@@ -50,7 +61,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=version_line())
     parser.add_argument("--debug", action="store_true", help="show tracebacks of errors")
     # Accept --debug after the subcommand too, without overriding it when absent there.
-    common = argparse.ArgumentParser(add_help=False)
+    common = _Parser(add_help=False)
     common.add_argument(
         "--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks"
     )
@@ -195,6 +206,20 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--robot", metavar="NAME", help=ROBOT_HELP)
     sweep.add_argument("--json", action="store_true", help="print the summary as JSON")
     sweep.set_defaults(func=cmd_sweep)
+
+    check = sub.add_parser(
+        "check", parents=[common], help="read scenario, sweep, robot or drive files; run nothing",
+        description="Read each file as a run would (a scenario onto its robot, a robot's model "
+        "built, a sweep's every axis value, a drive script) and run nothing. Exit 0 when all "
+        "are valid, 2 with one line naming the first bad file and key.",
+    )  # fmt: skip
+    check.add_argument("files", nargs="+", metavar="FILE",
+                       help="a scenario or sweep (.toml, or a shipped one's name), a robot "
+                       "folder or robot.toml, a drive script (.json)")  # fmt: skip
+    check.add_argument("--kind", choices=KINDS, help="what the files are (default: told from "
+                       "each file's name and content)")  # fmt: skip
+    check.add_argument("--robot", metavar="NAME", help=ROBOT_HELP)
+    check.set_defaults(func=cmd_check)
 
     components = sub.add_parser(
         "components", parents=[common], help="list the installed components",

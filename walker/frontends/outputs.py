@@ -49,3 +49,38 @@ def check_output_path(path: Path, what: str = "log") -> None:
         raise error(f"{path}: {what} file is not writable")
     if not os.access(directory, os.W_OK | os.X_OK):
         raise error(f"{path}: {what} directory {directory} is not writable")
+    _try_open(path, what, error)
+
+
+def _try_open(path: Path, what: str, error: type[WalkerError]) -> None:
+    """Open ``path`` for appending and close it (removing it if it was not there): the
+    permission bits say nothing for root, or on a file system such as /proc."""
+    existed = path.exists()
+    try:
+        with open(path, "ab"):
+            pass
+    except OSError as exc:
+        raise error(f"{path}: cannot write the {what} file ({exc.strerror})") from exc
+    if not existed:
+        path.unlink(missing_ok=True)
+
+
+def check_output_dir(path: str | os.PathLike[str], what: str) -> Path:
+    """Create the output folder ``path`` (and its parents) unless it exists, and check
+    that files can be written in it.
+
+    Raises:
+        WalkerError: The path is empty, is not a folder, or cannot be created or
+            written.
+    """
+    if not os.fspath(path):
+        raise WalkerError(f"{what}: an empty path; give a folder")
+    out = Path(path)
+    if out.exists() and not out.is_dir():
+        raise WalkerError(f"{out}: is not a directory")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise WalkerError(f"{out}: cannot create the {what} folder ({exc.strerror})") from exc
+    _try_open(out / ".walker-write-check", f"{what} folder's", WalkerError)
+    return out

@@ -24,6 +24,11 @@ from walker.scenario import CommandEvent
 _LIMITS = StepLimits()
 
 
+INTERVAL_MIN_S = 0.1
+"""The shortest time between two random commands, s: the planner reads the newest
+command once a step, so faster changes only add events."""
+
+
 @dataclass(frozen=True)
 class RandomJoystick:
     """The ranges a random joystick draws from (the ``[random_joystick]`` table).
@@ -68,8 +73,12 @@ class RandomJoystick:
                     name, f"got [{lo:g}, {hi:g}]; must be [min, max] within [{low:g}, {high:g}]"
                 )
         lo, hi = self.interval_s
-        if not 0.0 < lo <= hi:
-            raise FieldError("interval_s", f"got [{lo:g}, {hi:g}]; must be [min, max], 0 < min")
+        if not INTERVAL_MIN_S <= lo <= hi <= self.duration_s:
+            raise FieldError(
+                "interval_s",
+                f"got [{lo:g}, {hi:g}]; must be [min, max], {INTERVAL_MIN_S:g} <= min <= max "
+                "<= duration_s",
+            )
 
 
 def random_commands(joystick: RandomJoystick, rng: np.random.Generator) -> tuple[CommandEvent, ...]:

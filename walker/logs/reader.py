@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import zstandard
 from mcap.exceptions import McapError
 from mcap.reader import make_reader
 from mcap.records import Channel, Message, Metadata
@@ -22,6 +23,13 @@ from walker.logs.writer import METADATA_NAME
 MCAP_MAGIC = b"\x89MCAP0\r\n"
 _TRUNCATION_ERRORS = (McapError, struct.error)
 """What the mcap reader raises where a file breaks off (a record cut short)."""
+_DAMAGE_ERRORS = (McapError, struct.error, OSError, EOFError, ValueError, LogError,
+                  zstandard.ZstdError, RuntimeError, KeyError, IndexError, TypeError,
+                  MemoryError, OverflowError)  # fmt: skip
+"""What reading a damaged file raises: a record cut short or garbled, a chunk that does
+not decompress (zstd, lz4: RuntimeError), a seek past either end, an index naming a
+channel or schema that is not there, a length that asks for more memory than there is,
+a message that is not JSON."""
 
 
 @dataclass(frozen=True)
@@ -39,6 +47,9 @@ class WalkerLog:
         events: ``/walker/events`` messages (``t``, ``kind``, ``detail``).
         truncated: Whether the file lacked its summary (the writer never closed it) and
             was read up to the point where it breaks off.
+        damage: ``None`` for a sound file (closed, or cut short between records); else
+            where and how the file is damaged (``"at byte 5120 of 40960: zstd: Data
+            corruption detected"``): what came before was read.
     """
 
     path: Path
@@ -48,6 +59,7 @@ class WalkerLog:
     joints: list[dict[str, Any]] = field(default_factory=list)
     events: list[dict[str, Any]] = field(default_factory=list)
     truncated: bool = False
+    damage: str | None = None
 
     @property
     def sole_size_m(self) -> tuple[float, float]:
@@ -76,6 +88,7 @@ class _Collected:
         self.metadata: dict[str, str] = {}
         self.by_topic: dict[str, list[dict[str, Any]]] = {t: [] for t in _READ_TOPICS}
         self.topics: set[str] = set()
+        self.damage: str | None = None
 
     def add(self, topic: str, data: bytes) -> None:
         """Decode one message of a topic the reader keeps.
@@ -127,9 +140,11 @@ def _read_indexed(path: Path) -> _Collected | None:
 
 
 def _read_streaming(path: Path) -> _Collected:
-    """Read record by record from the start, keeping everything before a break."""
+    """Read record by record from the start, keeping everything before a break; a break
+    before the file's end is damage, said in :attr:`_Collected.damage`."""
     collected = _Collected()
     channels: dict[int, str] = {}
+    size = path.stat().st_size
     with open(path, "rb") as stream:
         try:
             for record in StreamReader(stream).records:
@@ -140,8 +155,11 @@ def _read_streaming(path: Path) -> _Collected:
                     collected.add(channels.get(record.channel_id, ""), record.data)
                 elif isinstance(record, Metadata) and record.name == METADATA_NAME:
                     collected.metadata = dict(record.metadata)
-        except _TRUNCATION_ERRORS:  # the file breaks off here; keep what came before
-            pass
+        except _DAMAGE_ERRORS as exc:  # the file breaks off here; keep what came before
+            at = stream.tell()
+            if at < size or not isinstance(exc, _TRUNCATION_ERRORS):
+                reason = " ".join(str(exc).split()) or type(exc).__name__
+                collected.damage = f"at byte {at} of {size}: {reason}"
     return collected
 
 
@@ -177,7 +195,7 @@ def read_log(path: str | os.PathLike[str]) -> WalkerLog:
     try:
         try:
             collected = _read_indexed(path)
-        except _TRUNCATION_ERRORS:  # a damaged summary: fall back to streaming
+        except _DAMAGE_ERRORS:  # a damaged summary or chunk: fall back to streaming
             collected = None
         if collected is None:
             truncated = True
@@ -185,7 +203,11 @@ def read_log(path: str | os.PathLike[str]) -> WalkerLog:
     except LogError as exc:
         raise LogError(f"{path}: {exc}") from exc
     if truncated and not collected.topics:
-        raise LogError(f"{path}: damaged MCAP file (no channel could be read)")
+        detail = f"at byte {collected.damage}" if collected.damage else "cut short"
+        raise LogError(
+            f"{path}: damaged MCAP file ({detail}): nothing readable "
+            f"({path.stat().st_size} bytes, no channel)"
+        )
     if TOPIC_STATE not in collected.topics:
         raise LogError(f"{path}: not a walker log (no {TOPIC_STATE} channel)")
     if not collected.by_topic[TOPIC_STATE]:
@@ -198,4 +220,5 @@ def read_log(path: str | os.PathLike[str]) -> WalkerLog:
         joints=collected.by_topic[TOPIC_JOINTS],
         events=collected.by_topic[TOPIC_EVENTS],
         truncated=truncated,
+        damage=collected.damage,
     )

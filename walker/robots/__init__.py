@@ -33,13 +33,28 @@ def robot_names() -> tuple[str, ...]:
     return tuple(sorted(p.parent.name for p in root.glob("*/robot.toml")))
 
 
+def is_robot_path(name: str) -> bool:
+    """Whether ``--robot`` names a folder (or its ``robot.toml``) rather than an installed
+    robot: it holds a path separator, or ends in ``robot.toml``."""
+    return "/" in name or os.sep in name or name.endswith("robot.toml")
+
+
 def find_description(name: str) -> RobotDescription:
-    """The description of the robot called ``name``.
+    """The description of the robot called ``name``, or of the robot folder (with a
+    ``robot.toml``) at the path ``name`` (``./my_robot``, ``~/robots/biped/``).
 
     Raises:
-        DescriptionError: No such robot (the message lists the installed ones), or its
-            description is invalid.
+        DescriptionError: No such robot (the message lists the installed ones), no
+            ``robot.toml`` at the path, or an invalid description.
     """
+    if is_robot_path(name):
+        path = Path(name).expanduser()
+        toml = path if path.name == "robot.toml" else path / "robot.toml"
+        if not toml.is_file():
+            raise DescriptionError(
+                f"--robot {name}", None, f"no robot.toml at {toml} (a robot folder holds one)"
+            )
+        return load_description(toml)
     names = robot_names()
     if name not in names:
         raise DescriptionError(
@@ -52,6 +67,7 @@ __all__ = [
     "DEFAULT_ROBOT",
     "RobotDescription",
     "find_description",
+    "is_robot_path",
     "load_description",
     "models_dir",
     "robot_names",

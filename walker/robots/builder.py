@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import copy
 import importlib.metadata
+import math
 import re
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -33,7 +34,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from walker.errors import ModelError
+from walker.errors import DescriptionError, ModelError
 from walker.robots.description import SIDES, RobotDescription
 from walker.robots.leg_ik import NumericLegIk, leg_chain
 from walker.robots.terrain_build import add_terrain
@@ -436,6 +437,66 @@ def _built(description: RobotDescription) -> mujoco.MjModel:
     return _CACHE[key]
 
 
+def model_file(description: RobotDescription) -> str:
+    """The MJCF or URDF file a description's model comes from, for messages."""
+    source = description.source
+    if source.mjcf is not None:
+        return str(source.mjcf)
+    return f"{source.package}:{source.urdf}"
+
+
+def check_compiled(description: RobotDescription, model: mujoco.MjModel) -> None:
+    """What the loop needs of the compiled model and MuJoCo does not check: a positive
+    time step, finite masses, and each leg's six joints a chain from the pelvis down, on
+    its own side.
+
+    Raises:
+        ModelError: A problem of the model file, naming it.
+        DescriptionError: ``[legs]`` lists joints that are not such a chain.
+    """
+    source = model_file(description)
+    step = float(model.opt.timestep)
+    if not math.isfinite(step) or step <= 0:
+        raise ModelError(f"{source}: option timestep must be positive, got {step:g}")
+    bad = [
+        model.body(b).name for b in range(1, model.nbody) if not math.isfinite(model.body_mass[b])
+    ]
+    if bad:
+        raise ModelError(f"{source}: body {bad[0]!r} has a mass that is not finite")
+    where = str(description.path)
+    pelvis = model.body(description.pelvis_body).id
+    side_y = {}
+    for side in SIDES:
+        parent = pelvis
+        for name in description.leg_joints[side]:
+            body = int(model.jnt_bodyid[model.joint(name).id])
+            ancestor = int(model.body_parentid[body])
+            while ancestor not in (parent, 0):
+                ancestor = int(model.body_parentid[ancestor])
+            if ancestor != parent or body == parent:
+                raise DescriptionError(
+                    where, f"legs.{side}",
+                    f"joint {name!r} is not below {model.body(parent).name!r}: list the six "
+                    "joints hip to ankle, each on a body below the one before",
+                )  # fmt: skip
+            parent = body
+        side_y[side] = _rest_y(model, pelvis, parent)
+    if not side_y["left"] > side_y["right"]:
+        raise DescriptionError(
+            where, "legs",
+            "the left leg's joints are on the right of the pelvis (y < the right's): "
+            "legs.left and legs.right are swapped",
+        )  # fmt: skip
+
+
+def _rest_y(model: mujoco.MjModel, pelvis: int, body: int) -> float:
+    """``body``'s lateral offset from the pelvis at the model's zero pose, m."""
+    data = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, data)
+    R = data.xmat[pelvis].reshape(3, 3)
+    return float((R.T @ (data.xpos[body] - data.xpos[pelvis]))[1])
+
+
 def _compile(description: RobotDescription, terrain: Terrain | None = None) -> mujoco.MjModel:
     spec = load_spec(description)
     _check_names(description, spec)
@@ -448,8 +509,10 @@ def _compile(description: RobotDescription, terrain: Terrain | None = None) -> m
     except ValueError as exc:
         message = " ".join(str(exc).split())
         raise ModelError(
-            f"{description.path}: MuJoCo could not compile the model: {message}"
+            f"{model_file(description)} (the model of {description.path}): MuJoCo could not "
+            f"compile it: {message}"
         ) from exc
+    check_compiled(description, model)
     if spec.key(HOME_KEY) is None:
         if description.home_com_height_m is None:
             raise ModelError(

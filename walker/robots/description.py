@@ -23,13 +23,14 @@ import dataclasses
 import difflib
 import math
 import os
-import tomllib
 from collections.abc import Collection, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from walker.errors import DescriptionError
+from walker.planning.footsteps import StepLimits
+from walker.tomlfile import MAX_BYTES, load_toml
 
 SIDES = ("left", "right")
 LEG_ROLES = ("hip_1", "hip_2", "hip_3", "knee", "ankle_pitch", "ankle_roll")
@@ -236,10 +237,7 @@ def parse_description(text: str, path: str | os.PathLike[str]) -> RobotDescripti
     """
     path = Path(path)
     where = str(path)
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as err:
-        raise DescriptionError(where, None, f"invalid TOML: {err}") from None
+    data = load_toml(text, where, DescriptionError)
     top = _Reader(where, "", data, _TOP)
 
     model = top.table("model", _MODEL)
@@ -325,15 +323,31 @@ def parse_description(text: str, path: str | os.PathLike[str]) -> RobotDescripti
     for key in reach_reader.data:
         value = reach_reader.number(key)
         if key == "stheta_max_deg":
+            if not 0.0 < value < 90.0:
+                raise reach_reader.error(key, f"got {value:g} deg; allowed (0, 90) deg")
             reach["stheta_max_rad"] = math.radians(value)
         else:
             reach[key] = value
+    d = StepLimits()
+    sx = (reach.get("sx_min_m", d.sx_min_m), reach.get("sx_max_m", d.sx_max_m))
+    sy = (reach.get("sy_min_m", d.sy_min_m), reach.get("sy_max_m", d.sy_max_m))
+    if not sx[0] <= 0.0 <= sx[1]:
+        raise reach_reader.error("sx_min_m", f"needs sx_min_m <= 0 <= sx_max_m, got {sx[0]:g}, "
+                                 f"{sx[1]:g}")  # fmt: skip
+    if not 0.0 < sy[0] <= sy[1]:
+        raise reach_reader.error("sy_min_m", f"needs 0 < sy_min_m <= sy_max_m, got {sy[0]:g}, "
+                                 f"{sy[1]:g}")  # fmt: skip
     stabilizer = walk.data.get("stabilizer", {})
     if not isinstance(stabilizer, dict):
         raise walk.error("stabilizer", "must be a table of stabilizer gains")
 
+    name = top.string("name")
+    if name != path.parent.name:
+        raise top.error(
+            "name", f"must be the robot's folder name, {path.parent.name!r}; got {name!r}"
+        )
     return RobotDescription(
-        name=top.string("name"),
+        name=name,
         summary=top.string("summary"),
         path=path.resolve(),
         source=source,
@@ -363,7 +377,8 @@ def load_description(path: str | os.PathLike[str]) -> RobotDescription:
     if not path.is_file():
         raise DescriptionError(str(path), None, "no such file; expected a robot.toml")
     try:
-        text = path.read_text(encoding="utf-8")
+        with open(path, encoding="utf-8") as f:
+            text = f.read(MAX_BYTES + 1)  # a larger file is refused, not read whole
     except (OSError, UnicodeDecodeError) as err:
         raise DescriptionError(str(path), None, f"cannot read: {err}") from None
     return parse_description(text, path)

@@ -40,6 +40,9 @@ Kind = Literal["step", "stairs", "slope", "rough", "friction"]
 START_X_MIN_M = 0.3
 """The robot stands on the flat floor around x = 0: a feature starts this far out, m."""
 WIDTH_MAX_M = 20.0
+HFIELD_NODES_MAX = 250_000
+"""The most grid nodes of a rough patch (500 x 500): MuJoCo's height field of a larger
+grid takes minutes to build and collide."""
 """Widest (and longest) feature, m."""
 SLOPE_ANGLE_MAX_DEG = 20.0
 """Steepest slope a scenario may give, deg."""
@@ -291,6 +294,13 @@ class Rough:
         check_range("length_m", self.length_m, 0.2, WIDTH_MAX_M, unit="m")
         check_range("amplitude_m", self.amplitude_m, 0.0, 0.05, low_open=True, unit="m")
         check_range("cell_m", self.cell_m, 0.01, 0.5, unit="m")
+        rows, cols = self.shape
+        require(
+            rows * cols <= HFIELD_NODES_MAX,
+            "cell_m",
+            f"{rows} x {cols} grid nodes at {self.cell_m:g} m; at most {HFIELD_NODES_MAX} "
+            "(a coarser cell_m, or a smaller patch)",
+        )
         check_range("ramp_m", self.ramp_m, 0.0, 0.5 * min(self.length_m, self.width_m), unit="m")
         require(self.seed >= 0, "seed", f"got {self.seed}; allowed an integer >= 0")
         require(not self.known, "known", "a rough patch cannot be known to the planner")

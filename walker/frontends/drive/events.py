@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import enum
 import json
+import math
 import os
 import queue
 from collections.abc import Iterable, Sequence
@@ -103,32 +104,86 @@ class ScriptedSource:
         """Nothing to release."""
 
 
+SCRIPT_MAX_EVENTS = 100_000
+"""The most events a drive script holds (an hour of driving is a few thousand)."""
+SCRIPT_MAX_PERIOD = 720_000
+"""The latest period an event may name: an hour at the 5 ms control period."""
+CODE_MAX = {EventKind.KEY: 348, EventKind.BUTTON: 767, EventKind.AXIS: 63}
+"""The largest code of each kind: GLFW_KEY_LAST, Linux's KEY_MAX for buttons, ABS_MAX."""
+
+
 def load_script(path: str | os.PathLike[str]) -> ScriptedSource:
     """A scripted source from a JSON file: a list of ``{"period", "kind", "code", "value"}``.
 
-    ``kind`` is ``"key"``, ``"button"`` or ``"axis"``; ``code`` a number, or for keys a
-    name from :data:`walker.frontends.drive.bindings.KEY_CODES` (``"UP"``, ``"ENTER"``).
+    ``period`` is an integer control period in [0, :data:`SCRIPT_MAX_PERIOD`]; ``kind``
+    is ``"key"``, ``"button"`` or ``"axis"``; ``code`` an integer in [0,
+    :data:`CODE_MAX`] of its kind, or for keys a name from
+    :data:`walker.frontends.drive.bindings.KEY_CODES` (``"UP"``, ``"ENTER"``);
+    ``value`` (default 1) a finite number, within [-1, 1] for an axis.
 
     Raises:
-        WalkerError: The file is missing or malformed (bad input, exit 2).
+        WalkerError: The file is missing or malformed (bad input, exit 2), naming the
+            entry and the key: ``events.json: [3].period: ...``.
     """
     from walker.frontends.drive.bindings import KEY_CODES
 
     try:
         with open(path, encoding="utf-8") as f:
             entries = json.load(f)
-        events = []
-        for entry in entries:
-            kind = EventKind(entry["kind"])
-            code = entry["code"]
-            if isinstance(code, str):
-                code = KEY_CODES[code.upper()]
-            events.append(
-                DriveEvent(kind, int(code), float(entry.get("value", 1.0)), int(entry["period"]))
+    except (OSError, UnicodeDecodeError) as exc:
+        raise WalkerError(f"{path}: cannot read the drive script ({exc})") from exc
+    except (ValueError, RecursionError) as exc:
+        raise WalkerError(f"{path}: not a drive script: invalid JSON ({exc})") from exc
+    if not isinstance(entries, list):
+        raise WalkerError(f"{path}: not a drive script: expected a JSON array of events")
+    if len(entries) > SCRIPT_MAX_EVENTS:
+        raise WalkerError(f"{path}: {len(entries)} events; a script holds at most "
+                          f"{SCRIPT_MAX_EVENTS}")  # fmt: skip
+
+    def bad(i: int, key: str, message: str) -> WalkerError:
+        return WalkerError(f"{path}: [{i}].{key}: {message}")
+
+    events = []
+    for i, entry in enumerate(entries):
+        if not isinstance(entry, dict):
+            raise WalkerError(f"{path}: [{i}]: an event is an object with period, kind, code")
+        unknown = sorted(set(entry) - {"period", "kind", "code", "value"})
+        if unknown:
+            raise bad(i, unknown[0], "unknown key; allowed: period, kind, code, value")
+        for key in ("period", "kind", "code"):
+            if key not in entry:
+                raise bad(i, key, "missing")
+        period = entry["period"]
+        if not _is_int(period) or not 0 <= period <= SCRIPT_MAX_PERIOD:
+            raise bad(
+                i, "period", f"must be an integer in [0, {SCRIPT_MAX_PERIOD}], got {period!r}"
             )
-    except (OSError, ValueError, KeyError, TypeError) as exc:
-        raise WalkerError(f"{path}: not a drive script ({type(exc).__name__}: {exc})") from exc
+        try:
+            kind = EventKind(entry["kind"])
+        except (ValueError, TypeError):
+            raise bad(i, "kind", f"must be key, button or axis, got {entry['kind']!r}") from None
+        code = entry["code"]
+        if kind is EventKind.KEY and isinstance(code, str):
+            if code.upper() not in KEY_CODES:
+                raise bad(i, "code", f"no key {code!r}; known: {', '.join(KEY_CODES)}")
+            code = KEY_CODES[code.upper()]
+        if not _is_int(code) or not 0 <= code <= CODE_MAX[kind]:
+            raise bad(i, "code", f"must be an integer in [0, {CODE_MAX[kind]}], got {code!r}")
+        value = entry.get("value", 1.0)
+        if (
+            isinstance(value, bool)
+            or not isinstance(value, int | float)
+            or not math.isfinite(value)
+        ):
+            raise bad(i, "value", f"must be a finite number, got {value!r}")
+        if kind is EventKind.AXIS and not -1.0 <= value <= 1.0:
+            raise bad(i, "value", f"an axis deflection is in [-1, 1], got {value!r}")
+        events.append(DriveEvent(kind, int(code), float(value), int(period)))
     return ScriptedSource(events)
+
+
+def _is_int(value: object) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
 
 
 class KeyboardSource:

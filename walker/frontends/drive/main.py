@@ -25,6 +25,10 @@ HEADLESS_TAIL_S = 1.0
 """A headless script runs this long past its last event unless told otherwise, s."""
 
 
+HEADLESS_MAX_S = 3600.0
+"""The longest headless drive, s (``--duration``)."""
+
+
 def drive_scenario(path: str | None, robot: RobotModel, name: str) -> tuple[Scenario, DriveOrigin]:
     """The scenario a drive runs with, and its settings as the record writes them.
 
@@ -74,6 +78,10 @@ def main_drive(args: argparse.Namespace, robot: RobotModel) -> int:
         assert script is not None
         dt = session.sim.control_dt_s
         duration = args.duration
+        if duration is not None and not 0.0 < duration <= HEADLESS_MAX_S:
+            raise WalkerError(
+                f"--duration {duration:g}: must be a number of seconds in (0, {HEADLESS_MAX_S:g}]"
+            )
         if duration is None:
             duration = (script.last_period + 1) * dt + HEADLESS_TAIL_S
         with interruption() as interrupted:

@@ -34,14 +34,14 @@ def plot_summary(rows: Sequence[dict[str, Any]], sweep: Sweep, path: Path) -> Pa
         others = [k for k, _ in sweep.axes if k != key]
         labels: list[str] = []
         cells: dict[str, dict[float, float]] = {}
-        for case in sweep.cases:
-            label = ", ".join(f"{k.split('.')[-1]}={case.params[k]}" for k in others) or "all"
+        for index, params in sweep.points():
+            label = ", ".join(f"{k.split('.')[-1]}={params[k]}" for k in others) or "all"
             if label not in cells:
                 labels.append(label)
                 cells[label] = {}
-            row = by_case.get(case.index)
+            row = by_case.get(index)
             value = math.nan if row is None or row.get("error") else float(survived(row))
-            cells[label][case.params[key]] = value
+            cells[label][params[key]] = value
         grid = np.array([[cells[lab].get(i, math.nan) for i in impulses] for lab in labels])
         ax = axes[0, 0]
         ax.imshow(grid, cmap="RdYlGn", vmin=0.0, vmax=1.0, aspect="auto", interpolation="nearest")

@@ -3,23 +3,29 @@
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
-import itertools
+import json
 import math
 import os
 import re
 import tomllib
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, overload
 
 import numpy as np
 
 from walker.data import resolve, shipped_names
-from walker.errors import FieldError, WalkerError
+from walker.errors import FieldError, ScenarioError, WalkerError
 from walker.frontends.sweep.keys import apply_overrides, check_key, flatten_table, sweep_error
 from walker.scenario_toml import dump_scenario
+from walker.tomlfile import MAX_BYTES, load_toml
 
+MAX_CASES = 100_000
+"""The most cases a sweep holds (the 1000-run campaign is a thousand; the tasks of a
+run are built before the workers start, a few kB each)."""
 _SWEEP_KEYS = ("name", "description", "base", "seed", "set", "axis", "random_joystick")
 _JOYSTICK_KEYS = (
     "runs", "duration_s", "sx_m", "sy_m", "stheta_deg", "stop_probability", "interval_s",
@@ -60,9 +66,16 @@ class Sweep:
     path: str
     seed: int
     axes: tuple[tuple[str, tuple[Any, ...]], ...]
-    cases: tuple[Case, ...]
+    cases: Sequence[Case]
     random: Any = None
     digest: str = field(default="", compare=False)
+
+    def points(self) -> Iterator[tuple[int, dict[str, Any]]]:
+        """``(index, params)`` of every case, without building the cases' scenarios."""
+        cases = self.cases
+        if isinstance(cases, Cases):
+            return ((k, cases.params(k)) for k in range(len(cases)))
+        return ((c.index, c.params) for c in cases)
 
 
 def case_seed(sweep_seed: int, index: int) -> int:
@@ -141,7 +154,6 @@ def load_sweep(path: str | os.PathLike[str]) -> Sweep:
     Raises:
         ScenarioError: The file, its base, a key or a range is invalid (exit code 2).
     """
-    from walker.frontends.random_joystick import command_table, random_commands
     from walker.scenario import COMPONENT_KEYS, check_component, parse_scenario
 
     path = resolve(path)
@@ -151,12 +163,11 @@ def load_sweep(path: str | os.PathLike[str]) -> Sweep:
             path, None, f"no such file, nor a shipped sweep of that name (shipped: {shipped})"
         )
     try:
-        with open(path, "rb") as f:
-            data = tomllib.load(f)
-    except tomllib.TOMLDecodeError as err:
-        raise sweep_error(path, None, f"invalid TOML: {err}") from None
+        with open(path, encoding="utf-8") as f:
+            text = f.read(MAX_BYTES + 1)
     except (OSError, UnicodeDecodeError) as err:
         raise sweep_error(path, None, f"cannot read: {err}") from None
+    data = load_toml(text, path, sweep_error)
     for key in data:
         if key not in _SWEEP_KEYS:
             raise sweep_error(path, key, f"unknown key; allowed: {', '.join(_SWEEP_KEYS)}")
@@ -204,32 +215,120 @@ def load_sweep(path: str | os.PathLike[str]) -> Sweep:
         if any(k.startswith("command") for k in (*fixed, *(a[0] for a in axes))):
             raise sweep_error(path, "random_joystick", "the random joystick replaces command[i]")
     name = data.get("name", Path(path).stem)
-    if not isinstance(name, str) or not re.fullmatch(r"[\w.-]+", name):
+    if not isinstance(name, str) or not re.fullmatch(r"[\w.-]{1,100}", name):
         raise sweep_error(path, "name", f"must be a file-name-safe string, got {name!r}")
     runs = joystick.runs if joystick is not None else 1
-    cases = []
-    grid = itertools.product(*(values for _, values in axes))
-    for index, (point, run) in enumerate(itertools.product(grid, range(runs))):
-        params = dict(zip((k for k, _ in axes), point, strict=True))
-        seed_k = case_seed(seed, index)
-        overrides = {**fixed, **params, "seed": seed_k, "name": f"{name}-{index:04d}"}
+    count = math.prod(len(values) for _, values in axes) * runs
+    if count > MAX_CASES:
+        raise sweep_error(
+            path, "axis" if axes else "random_joystick.runs",
+            f"{count} cases; a sweep holds at most {MAX_CASES}",
+        )  # fmt: skip
+    _check_values(path, base, fixed, axes, parse_scenario)
+    digest = hashlib.sha256(
+        json.dumps(
+            [base_text, fixed, axes, dataclasses.asdict(joystick) if joystick else None, seed,
+             name], sort_keys=True, default=repr,
+        ).encode()
+    ).hexdigest()  # fmt: skip
+    cases = Cases(path, name, seed, base, fixed, tuple(axes), joystick, count)
+    cases[0]  # noqa: B018  (the first case is built now: its errors are the file's)
+    return Sweep(name, path, seed, tuple(axes), cases, joystick, digest)
+
+
+def _check_values(
+    path: str,
+    base: dict[str, Any],
+    fixed: dict[str, Any],
+    axes: list[tuple[str, tuple[Any, ...]]],
+    parse: Any,
+) -> None:
+    """Parse the base with the ``set`` table, then with each axis value alone on top: a
+    value of the wrong type or range is refused before any case runs."""
+
+    def parsed(overrides: dict[str, Any], where: str, what: str) -> None:
         try:
-            scenario_data = apply_overrides(base, overrides)
+            data = apply_overrides(base, overrides)
+            parse(dump_scenario(data), path)
         except FieldError as err:
-            raise sweep_error(path, err.key, err.message) from None
-        if joystick is not None:
+            raise sweep_error(path, where, f"{what}: {err.message}") from None
+        except ScenarioError as err:
+            raise sweep_error(path, where, f"{what} gives {err.key}: {err.message}") from None
+        except (ValueError, TypeError, KeyError, IndexError) as err:
+            raise sweep_error(path, where, f"{what}: cannot be applied ({err})") from None
+
+    parsed(fixed, "set", "the set table")
+    for i, (key, values) in enumerate(axes):
+        for j, value in enumerate(values):
+            parsed({**fixed, key: value}, f"axis[{i}].values[{j}]", f"{key} = {value!r}")
+
+
+@dataclass(frozen=True)
+class Cases(Sequence[Case]):
+    """A sweep's cases, built when asked for: ``len`` is free, and ``cases[k]`` builds
+    case ``k`` alone (so ``--limit 1`` of a large sweep costs one case). The order is
+    the grid's, the last axis fastest, with a random joystick's runs fastest of all."""
+
+    path: str
+    name: str
+    seed: int
+    base: dict[str, Any]
+    fixed: dict[str, Any]
+    axes: tuple[tuple[str, tuple[Any, ...]], ...]
+    joystick: Any
+    size: int
+
+    def __len__(self) -> int:
+        return self.size
+
+    @overload
+    def __getitem__(self, index: int) -> Case: ...
+
+    @overload
+    def __getitem__(self, index: slice) -> Sequence[Case]: ...
+
+    def __getitem__(self, index: int | slice) -> Case | Sequence[Case]:
+        if isinstance(index, slice):
+            return [self[k] for k in range(*index.indices(self.size))]
+        if index < 0:
+            index += self.size
+        if not 0 <= index < self.size:
+            raise IndexError(f"case {index} of {self.size}")
+        return self._build(index)
+
+    def params(self, index: int) -> dict[str, Any]:
+        """Case ``index``'s axis values (and ``run``), without building its scenario."""
+        runs = self.joystick.runs if self.joystick is not None else 1
+        point, run = divmod(index, runs)
+        values: list[Any] = []
+        for _, axis in reversed(self.axes):
+            point, k = divmod(point, len(axis))
+            values.append(axis[k])
+        params = dict(zip((k for k, _ in self.axes), reversed(values), strict=True))
+        if self.joystick is not None:
             params["run"] = run
-            scenario_data["duration_s"] = joystick.duration_s
-            events = random_commands(joystick, np.random.default_rng(seed_k))
+        return params
+
+    def _build(self, index: int) -> Case:
+        from walker.frontends.random_joystick import command_table, random_commands
+
+        params = self.params(index)
+        axis_values = {k: v for k, v in params.items() if k != "run"}
+        seed_k = case_seed(self.seed, index)
+        overrides = {**self.fixed, **axis_values, "seed": seed_k,
+                     "name": f"{self.name}-{index:04d}"}  # fmt: skip
+        try:
+            scenario_data = apply_overrides(self.base, overrides)
+        except FieldError as err:
+            raise sweep_error(self.path, err.key, err.message) from None
+        if self.joystick is not None:
+            scenario_data["duration_s"] = self.joystick.duration_s
+            events = random_commands(self.joystick, np.random.default_rng(seed_k))
             scenario_data["command"] = [command_table(e) for e in events]
         described = ", ".join(f"{k} = {v!r}" for k, v in params.items())
-        header = [f"case {index} of sweep {path} (seed {seed_k})"]
+        header = [f"case {index} of sweep {self.path} (seed {seed_k})"]
         header += [described] if described else []
-        cases.append(Case(index, seed_k, params, dump_scenario(scenario_data, header)))
-    if not cases:
-        raise sweep_error(path, "axis", "the sweep has no cases")
-    digest = hashlib.sha256("\0".join(c.text for c in cases).encode()).hexdigest()
-    return Sweep(name, path, seed, tuple(axes), tuple(cases), joystick, digest)
+        return Case(index, seed_k, params, dump_scenario(scenario_data, header))
 
 
 def export_case(sweep: Sweep, index: int, out: Path) -> Path:

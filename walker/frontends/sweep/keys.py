@@ -107,6 +107,11 @@ def apply_overrides(base: dict[str, Any], overrides: dict[str, Any]) -> dict[str
         else:
             data[top] = value
     for i, d in derived.items():
+        for leaf, value in d.items():
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise FieldError(f"push[{i}].{leaf}", f"must be a number, got {value!r}")
+            if not math.isfinite(value):
+                raise FieldError(f"push[{i}].{leaf}", f"must be finite, got {value!r}")
         push = data["push"][i]
         force = np.array(push.get("force_n", [0.0, 0.0, 0.0]), dtype=float)
         duration = float(push["duration_s"])

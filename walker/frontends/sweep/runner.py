@@ -15,7 +15,7 @@ from walker.control.records import EndReason
 from walker.errors import EXIT_BY_END_REASON, EXIT_FAILED, EXIT_OK, WalkerError
 from walker.frontends.signals import interruption
 from walker.frontends.sweep.cases import failure_line
-from walker.frontends.sweep.file import Sweep
+from walker.frontends.sweep.file import Case, Sweep
 from walker.frontends.sweep.journal import read_journal
 from walker.frontends.sweep.summary import summarize
 from walker.frontends.sweep.workers import run_process, run_ray
@@ -68,9 +68,12 @@ def run_sweep(
     meta_path.write_text(json.dumps(meta, indent=1) + "\n")
     if logs:
         (out / "logs").mkdir(exist_ok=True)
-    todo = [c for c in sweep.cases if c.index not in rows]
-    if limit is not None:
-        todo = todo[:limit]
+    todo: list[Case] = []  # built one by one: --limit N builds N cases of a large sweep
+    for index in range(len(sweep.cases)):
+        if limit is not None and len(todo) >= limit:
+            break
+        if index not in rows:
+            todo.append(sweep.cases[index])
     tasks = [
         {"index": c.index, "seed": c.seed, "params": c.params, "text": c.text,
          "sweep": sweep.path, "model": model, "robot": robot,

@@ -27,9 +27,9 @@ def push_tolerance(rows: Iterable[dict[str, Any]], sweep: Sweep) -> list[dict[st
             continue
         others = [k for k, _ in sweep.axes if k != key]
         groups: dict[tuple, list[tuple[float, dict | None]]] = {}
-        for case in sweep.cases:
-            group = tuple(case.params[k] for k in others)
-            groups.setdefault(group, []).append((case.params[key], by_case.get(case.index)))
+        for index, params in sweep.points():
+            group = tuple(params[k] for k in others)
+            groups.setdefault(group, []).append((params[key], by_case.get(index)))
         for group, entries in groups.items():
             entries.sort(key=lambda e: e[0])
             up_to = None
