@@ -140,7 +140,11 @@ SCENARIOS = ["forward", "push_forward", "terrain/stairs_known", "terrain/rough_u
 
 @PROFILE
 @given(data=st.data())
-def test_scenario_files(tmp_path: Path, capsys: pytest.CaptureFixture[str], data: Any) -> None:
+def test_scenario_files(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch,
+    data: Any,
+) -> None:  # fmt: skip
+    monkeypatch.chdir(tmp_path)  # MuJoCo writes its warnings to MUJOCO_LOG.TXT in the cwd
     name = data.draw(st.sampled_from(SCENARIOS))
     text = (scenarios_dir() / f"{name}.toml").read_text()
     path = tmp_path / "scenario.toml"
@@ -190,7 +194,11 @@ def test_sweep_files(tmp_path: Path, capsys: pytest.CaptureFixture[str], data: A
 
 @PROFILE
 @given(data=st.data())
-def test_robot_descriptions(tmp_path: Path, capsys: pytest.CaptureFixture[str], data: Any) -> None:
+def test_robot_descriptions(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch,
+    data: Any,
+) -> None:  # fmt: skip
+    monkeypatch.chdir(tmp_path)  # MuJoCo writes its warnings to MUJOCO_LOG.TXT in the cwd
     name = data.draw(st.sampled_from(["hrp2l", "g1"]))
     folder = tmp_path / name
     shutil.rmtree(folder, ignore_errors=True)

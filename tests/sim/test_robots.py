@@ -295,8 +295,9 @@ def test_a_description_is_checked_against_the_gains_and_the_model(
     ],
 )  # fmt: skip
 def test_a_model_files_problem_names_the_model_file(
-    tmp_path: Path, edit: Any, message: str
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, edit: Any, message: str
 ) -> None:
+    monkeypatch.chdir(tmp_path)  # MuJoCo writes its warning on the NaN to MUJOCO_LOG.TXT
     folder = tmp_path / "hrp2l"
     shutil.copytree(models_dir() / "hrp2l", folder)
     xml = folder / "hrp2l.xml"
