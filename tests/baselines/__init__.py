@@ -162,9 +162,45 @@ def _json_value(v: Any) -> Any:
     return v
 
 
+def stamp() -> dict[str, str]:
+    """What the figures were measured with: versions, machine, and the commit (the tree
+    measured is that commit plus the change being recorded)."""
+    import importlib.metadata
+    import platform
+    import subprocess
+
+    from tests.state_hashes import fingerprint
+
+    here = fingerprint()
+    try:
+        commit = subprocess.run(
+            ["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True,
+            check=True, timeout=10,
+        ).stdout.strip()  # fmt: skip
+    except (OSError, subprocess.SubprocessError):
+        commit = "unknown"
+    return {
+        "walker": importlib.metadata.version("walker"),
+        "mujoco": here["mujoco"],
+        "mink": here["mink"],
+        "numpy": here["numpy"],
+        "python": platform.python_version(),
+        "cpu": here["cpu"],
+        "commit": commit,
+    }
+
+
+def load_stamp(robot_name: str = "hrp2l") -> dict[str, str]:
+    """The ``_stamp`` of a robot's baselines file (empty for a file written before)."""
+    return dict(json.loads(baselines_path(robot_name).read_text()).get("_stamp", {}))
+
+
 def save(baselines: dict[str, dict[str, dict[str, Any]]], robot_name: str = "hrp2l") -> None:
     """Write the baselines file (sorted keys, values rounded to 0.001, NaN as null)."""
-    out: dict[str, Any] = {"_note": "Rewritten by `make baselines`; checked by test_baselines.py."}
+    out: dict[str, Any] = {
+        "_note": "Rewritten by `make baselines`; checked by test_baselines.py.",
+        "_stamp": stamp(),
+    }
     for name in sorted(baselines):
         out[name] = {
             setting: {k: _json_value(baselines[name][setting][k]) for k in FIGURES}
