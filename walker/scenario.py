@@ -572,7 +572,10 @@ def _parse_command(
     try:
         event.check_reach(description)
     except FieldError as err:
-        raise ScenarioError(path, f"{prefix}.{err.key}", err.message) from None
+        key = err.key.removesuffix("_rad").removesuffix("_m")
+        written = any(k.startswith(key) for k in table.data)
+        note = "" if written else f" (the default {key}, not written in the file)"
+        raise ScenarioError(path, f"{prefix}.{err.key}", err.message + note) from None
     return event
 
 

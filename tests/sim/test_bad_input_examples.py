@@ -118,7 +118,7 @@ def test_a_huge_random_campaign_is_refused_and_a_large_one_costs_its_limit(
                    "interval_s = [0.5, 1.0]\n")  # fmt: skip
     start = time.perf_counter()
     code = main(["sweep", large, "--limit", "0", "--out", str(tmp_path / "out")])
-    assert code == EXIT_FAILED  # cases left to run
+    assert code == EXIT_OK  # --limit 0: no case run, none failed
     assert time.perf_counter() - start < 30.0  # 100 000 cases, none built but the first
     assert json.loads((tmp_path / "out" / "sweep.json").read_text())["cases"] == 100_000
 

@@ -254,9 +254,8 @@ def test_sweep_arguments(
     monkeypatch.chdir(tmp_path)
     argv = ["sweep", "sweeps/smoke", "--workers", workers, "--limit", limit, "--robot", robot,
             "--out", out]  # fmt: skip
-    code = _documented(capsys, argv, (EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT))
-    # --limit 0 runs no case, so a run that was accepted ran nothing.
-    assert code != EXIT_OK
+    # --limit 0: an accepted sweep runs no case and exits 0.
+    _documented(capsys, argv, (EXIT_OK, EXIT_BAD_INPUT))
 
 
 @PROFILE

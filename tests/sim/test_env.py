@@ -133,8 +133,16 @@ def test_bad_configuration_is_rejected() -> None:
         HRP2LWalkEnv(action_mode="torque")
     with pytest.raises(ConfigError, match="target_velocity"):
         HRP2LWalkEnv(target_velocity=(0.1, 0.0))  # type: ignore[arg-type]
-    with pytest.raises(LogError, match="existing directory"):
-        HRP2LWalkEnv(log_path="/nonexistent/walker-logs")
+    with pytest.raises(LogError, match="cannot create log_path"):
+        HRP2LWalkEnv(log_path="/proc/walker-logs")
+
+
+def test_log_path_is_made_when_missing(tmp_path: Path) -> None:
+    env = HRP2LWalkEnv(log_path=tmp_path / "new" / "logs")
+    env.reset(seed=0)
+    env.step(np.zeros(3, dtype=np.float32))
+    env.close()
+    assert list((tmp_path / "new" / "logs").glob("episode_*.mcap"))
 
 
 # ---------------------------------------------------------------------- actions

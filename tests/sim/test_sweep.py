@@ -98,7 +98,8 @@ def test_resume_after_an_interruption_gives_the_same_rows(
 ) -> None:
     # An interrupted sweep keeps the rows it finished: here the first two cases.
     code, summary = run_sweep(smoke, tmp_path, workers=2, limit=2, progress=False)
-    assert code == 1 and summary["finished"] == 2
+    # --limit leaves the rest on purpose: the exit code is the run cases' verdict.
+    assert summary["finished"] == 2 and code == (0 if summary["failed"] == 0 else 1)
     code, summary = run_sweep(smoke, tmp_path, workers=2, resume=True, progress=False)
     assert code == 0 and summary["finished"] == 4
     assert comparable(tmp_path) == serial

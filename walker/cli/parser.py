@@ -199,9 +199,15 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--out", metavar="DIR", help="output directory (default logs/sweeps/NAME)")
     sweep.add_argument("--resume", action="store_true", help="skip the cases already in DIR")
     sweep.add_argument("--logs", action="store_true", help="keep each case's MCAP in DIR/logs")
-    sweep.add_argument("--limit", type=int, metavar="N", help="run at most N pending cases")
+    sweep.add_argument(
+        "--limit",
+        type=int,
+        metavar="N",
+        help="run at most N pending cases (exit 0 when every case run passed)",
+    )
     sweep.add_argument("--export-case", type=int, metavar="K",
-                       help="write case K as DIR/case-K.toml and run nothing")  # fmt: skip
+                       help="write case K as DIR/case-NNNN.toml (K zero-padded to four "
+                       "digits) and run nothing")  # fmt: skip
     sweep.add_argument("--model", metavar="XML", help=MODEL_HELP)
     sweep.add_argument("--robot", metavar="NAME", help=ROBOT_HELP)
     sweep.add_argument("--json", action="store_true", help="print the summary as JSON")

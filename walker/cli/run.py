@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 from typing import Any
 
 from walker.cli.mujoco_import import default_gl_for_video, import_mujoco
@@ -15,12 +16,19 @@ def cmd_run(args: argparse.Namespace) -> int:
     if args.video is not None:
         default_gl_for_video()
     import_mujoco()
+    from walker.frontends.outputs import check_output_path
     from walker.frontends.run import run_scenario
+    from walker.frontends.video import VIDEO_FPS
     from walker.retarget import load_scenario_on
     from walker.scenario import with_components
 
     robot, scenario = load_scenario_on(args.scenario, args.robot, args.model)
     scenario = with_components(scenario, stabilizer=args.stabilizer, generator=args.generator)
+    if args.video is not None:
+        check_output_path(Path(args.video), "video")  # before the note: a bad path is one line
+        frames = int(scenario.duration_s * VIDEO_FPS)
+        print(f"walker: rendering {frames} frames to {args.video} (on a CPU about 0.3 s a "
+              "frame)", file=sys.stderr)  # fmt: skip
     result = run_scenario(
         scenario,
         robot=robot,
@@ -30,6 +38,8 @@ def cmd_run(args: argparse.Namespace) -> int:
         video_path=args.video,
     )
     out = result.as_dict()
+    if args.video is not None:
+        out["video"] = str(args.video)
     if args.json:
         print_json(out)
     else:
@@ -45,7 +55,7 @@ def _run_summary(result: dict[str, Any]) -> str:
         f"{result['scenario']}: {verdict} (end: {result['end_reason']}, "
         f"{format_value(result['sim_time_s'])} s simulated in "
         f"{format_value(result['wall_time_s'])} s, "
-        f"stabilizer {'on' if result['stabilizer'] else 'off'})"
+        f"{result['robot']}, stabilizer {result['stabilizer_kind']})"
     )
     rows = expectation_rows(result["expectations"])
     rows.append(("fell", format_value(result["fell"]), "", "FAIL" if result["fell"] else ""))
@@ -61,4 +71,6 @@ def _run_summary(result: dict[str, Any]) -> str:
         warnings = ", ".join(f"{k} x{v}" for k, v in result["warnings"].items())
         lines.append(f"MuJoCo warnings: {warnings}")
     lines.append(f"log: {result['log']}")
+    if "video" in result:
+        lines.append(f"video: {result['video']}")
     return "\n".join(lines)

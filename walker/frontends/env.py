@@ -304,7 +304,7 @@ class HRP2LWalkEnv(MujocoEnv, utils.EzPickle):
     | `ctrl_cost_weight`     | `0.01`      | w_ctrl                                       |
     | `stabilizer`           | `True`      | DCM / ankle / step-adjustment feedback on    |
     | `reset_noise_scale`    | `0.0`       | joint noise at reset (rad)                   |
-    | `log_path`             | `None`      | existing directory: each episode is logged   |
+    | `log_path`             | `None`      | a directory (made if missing): each episode is logged |
     |                        |             | to `episode_NNNN.mcap` there (give each env  |
     |                        |             | of a vector env its own directory)           |
     | `robot`                | `"hrp2l"`   | a robot of `models/` (`hrp2l`, `talos`, `g1`) |
@@ -319,7 +319,7 @@ class HRP2LWalkEnv(MujocoEnv, utils.EzPickle):
     Raises:
         ConfigError: An argument is out of range (action mode, period, scale, target),
             or ``xml_file`` is given with a scenario that has a ``[terrain]``.
-        LogError: ``log_path`` is not an existing directory.
+        LogError: ``log_path`` cannot be made a directory.
         ModelError: ``xml_file`` does not compile or lacks what walker needs.
         ScenarioError: ``scenario`` is not a valid scenario file.
     """
@@ -400,8 +400,11 @@ class HRP2LWalkEnv(MujocoEnv, utils.EzPickle):
         self._ctrl_cost_weight = float(ctrl_cost_weight)
         self._reset_noise_scale = float(reset_noise_scale)
         self._log_dir = None if log_path is None else Path(log_path)
-        if self._log_dir is not None and not self._log_dir.is_dir():
-            raise LogError(f"{self._log_dir}: log_path must be an existing directory")
+        if self._log_dir is not None:
+            try:
+                self._log_dir.mkdir(parents=True, exist_ok=True)
+            except OSError as exc:
+                raise LogError(f"{self._log_dir}: cannot create log_path ({exc.strerror})") from exc
 
         self.robot = RobotModel(xml_file, robot=robot)
         walk = WalkConfig()

@@ -91,7 +91,10 @@ def check_scenario(log: WalkerLog, metrics: Mapping[str, Any]) -> ScenarioCheck:
         checked.append(
             {"name": expectation.key, "value": shown, "limit": expectation.limit, "passed": ok}
         )
-    passed = all(e["passed"] for e in checked) and metrics.get("end_reason") == "completed"
+    # A run passes when it completes; a drive, when its viewer was closed ("closed"):
+    # both end as they were meant to. A fall, a divergence or a signal does not.
+    ended = metrics.get("end_reason") in ("completed", "closed")
+    passed = all(e["passed"] for e in checked) and ended
     return ScenarioCheck(scenario.name, tuple(checked), passed)
 
 

@@ -36,6 +36,7 @@ from walker.logs.episode_log import EpisodeLog
 from walker.metrics import StateSeries, compute_metrics
 from walker.model import RobotModel
 from walker.planning.footsteps import WalkParameters
+from walker.robots import DEFAULT_ROBOT
 from walker.scenario import Scenario, command_at
 
 
@@ -127,6 +128,8 @@ class RunResult:
     held_touchdowns: int = 0
     ik_failed_solves: int = 0
     waited_touchdowns: int = 0
+    robot: str = ""
+    stabilizer_kind: str = ""
 
     def as_dict(self) -> dict[str, Any]:
         """Plain JSON-ready values; NaN becomes ``None``."""
@@ -284,7 +287,10 @@ def run_scenario(
     """
     robot = robot if robot is not None else RobotModel()
     robot = robot.with_terrain(scenario.terrain)
-    path = Path(log_path) if log_path is not None else default_log_path(scenario.name)
+    # The default log names the robot unless it is the reference one, so that walking a
+    # scenario on another robot does not overwrite its log.
+    name = scenario.name if robot.name == DEFAULT_ROBOT else f"{scenario.name}-{robot.name}"
+    path = Path(log_path) if log_path is not None else default_log_path(name)
     check_output_path(path, "log")
     video = Path(video_path) if video_path is not None else None
     if video is not None:
@@ -377,4 +383,6 @@ def _result(
         retimed_steps=tally.retimed_steps,
         held_touchdowns=tally.held_touchdowns,
         waited_touchdowns=tally.waited_touchdowns,
+        robot=robot.name,
+        stabilizer_kind=sim.gains.kind if sim.closed_loop else "none",
     )

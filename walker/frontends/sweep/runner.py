@@ -131,5 +131,6 @@ def run_sweep(
               f"{len(sweep.cases)} cases kept in {journal}; --resume runs the rest",
               file=sys.stderr)  # fmt: skip
         return EXIT_BY_END_REASON[stopped_by.value], summary
-    complete = len(rows) == len(sweep.cases)
+    # Cases left to run fail the sweep, unless --limit left them on purpose.
+    complete = len(rows) == len(sweep.cases) or limit is not None
     return (EXIT_OK if complete and summary["failed"] == 0 else EXIT_FAILED), summary

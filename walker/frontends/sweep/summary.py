@@ -45,6 +45,8 @@ def push_tolerance(rows: Iterable[dict[str, Any]], sweep: Sweep) -> list[dict[st
                 "survived_up_to_ns": up_to,
                 "first_failure_ns": first_fall,
                 "complete": all(row is not None for _, row in entries),
+                "run": sum(row is not None for _, row in entries),
+                "of": len(entries),
             })  # fmt: skip
     return out
 
@@ -112,6 +114,18 @@ def summarize(
     return summary
 
 
+DIRECTIONS = {0.0: "forward", 90.0: "left", 180.0: "backward", 270.0: "right"}
+"""A push's direction (deg from +x, in the horizontal plane) by name."""
+
+
+def _named(key: str, value: Any) -> str:
+    """An axis value as the summary prints it: a push direction by name as well."""
+    if key.endswith(".direction_deg") and isinstance(value, int | float):
+        name = DIRECTIONS.get(float(value) % 360.0)
+        return f"{value:g} ({name})" if name else f"{value:g}"
+    return str(value)
+
+
 def summary_text(s: dict[str, Any]) -> str:
     lines = [
         f"{s['sweep']}: {s['finished']} of {s['cases']} cases, {s['passed']} passed, "
@@ -119,13 +133,15 @@ def summary_text(s: dict[str, Any]) -> str:
         f"{s['wall_s']:.1f} s on {s['workers']} {s['backend']} workers",
     ]
     for t in s.get("push_tolerance", ()):
-        skip = ("axis", "survived_up_to_ns", "first_failure_ns", "complete")
-        group = ", ".join(f"{k}={v}" for k, v in t.items() if k not in skip)
+        skip = ("axis", "survived_up_to_ns", "first_failure_ns", "complete", "run", "of")
+        group = ", ".join(f"{k}={_named(k, v)}" for k, v in t.items() if k not in skip)
         up_to = t["survived_up_to_ns"]
+        if not t.get("run", 1):
+            lines.append(f"  {group or 'all'}: not run")
+            continue
         survived = "no push" if up_to is None else f"every push up to {up_to:g} N s"
-        lines.append(
-            f"  {group or 'all'}: survived {survived}{'' if t['complete'] else ' (incomplete)'}"
-        )
+        partial = "" if t["complete"] else f" ({t['run']} of {t['of']} impulses run)"
+        lines.append(f"  {group or 'all'}: survived {survived}{partial}")
     r = s.get("random_joystick")
     if r:
         per_hour = r["falls_per_run_hour"]
