@@ -13,7 +13,8 @@ SCENARIO ?= forward
 LATEST := .venv-latest
 
 .PHONY: run test test-robots lint types contracts ci soak bench clean baselines \
-	baselines-check mutate lock test-latest wheel hashes hashes-check
+	baselines-check mutate lock test-latest wheel hashes hashes-check docs results \
+	bench-json figures
 
 $(BIN)/walker: pyproject.toml $(LOCK) examples/ankle_zmp_stabilizer/pyproject.toml
 	test -d $(VENV) || $(PYTHON) -m venv $(VENV)
@@ -46,7 +47,25 @@ contracts: $(BIN)/walker
 	$(BIN)/lint-imports
 
 # What .ci/run checks, in the order that fails fastest.
-ci: lint types contracts test baselines-check
+ci: lint types contracts docs test baselines-check
+
+# The documentation site, warnings as errors: build/docs/index.html.
+docs: $(BIN)/walker
+	$(BIN)/sphinx-build -q -W --keep-going -b html docs build/docs
+	@echo "docs: build/docs/index.html"
+
+# The results pages and the README's results tables, from the JSON the measurements
+# leave (tests/baselines/*.json, docs/results/bench.json).
+results: $(BIN)/walker
+	$(BIN)/python docs/results/render.py
+
+# walker bench's figures for the results page (minutes; on an idle machine).
+bench-json: $(BIN)/walker
+	MUJOCO_GL=egl $(BIN)/python docs/results/bench_json.py
+
+# The README's and the docs' pictures (robots, a passing and a failing report).
+figures: $(BIN)/walker
+	MUJOCO_GL=egl $(BIN)/python docs/figures.py
 
 # Every short scenario on Talos and G1 too (the default suite runs four on each).
 test-robots: $(BIN)/walker
@@ -65,6 +84,7 @@ clean:
 # tests/baselines/baselines*.json (a few minutes); review `git diff` and commit it.
 baselines: $(BIN)/walker
 	MUJOCO_GL=egl $(BIN)/python -m tests.baselines --update --robot all
+	$(BIN)/python docs/results/render.py
 
 # The same runs, compared with the committed baselines (exit 1 on any figure outside).
 baselines-check: $(BIN)/walker

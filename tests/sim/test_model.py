@@ -22,7 +22,7 @@ JOINT_NAMES = tuple(
 
 pytestmark = pytest.mark.sim
 
-MASS_KG = 58.2  # method.md: HRP-2L
+MASS_KG = 58.2  # the HRP-2L's mass (Kajita et al. 2014, §4.3)
 MASS_TOLERANCE_KG = 0.3
 SOLE_SIZE_M = (0.24, 0.14)
 LENGTH_TOLERANCE_M = 1e-9

@@ -23,7 +23,7 @@ BOUNDARIES: list[tuple[Boundary, Boundary]] = [
 
 
 def dense_matrix(n: int, start: Boundary, end: Boundary) -> np.ndarray:
-    """The cart-table matrix assembled independently of the solver, from method.md."""
+    """The cart-table matrix assembled independently of the solver (docs/method.md)."""
     a, b = cart_table.coefficients(COM_HEIGHT_M, DT_S, GRAVITY_M_S2)
     A = np.diag(np.full(n, b)) + np.diag(np.full(n - 1, a), 1) + np.diag(np.full(n - 1, a), -1)
     if start == "velocity":

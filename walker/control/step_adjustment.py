@@ -1,8 +1,8 @@
 """Push recovery inside the step: the swing foot's landing moved every control period.
 
 Waiting for the next touchdown to move a footstep loses a whole step, in which the DCM
-error grows by :math:`e^{\\omega T}` (method.md, "Push recovery by stepping, inside the
-step"). In single support :class:`InStepAdjustment` therefore, every control period,
+error grows by :math:`e^{\\omega T}` (docs/method.md, "Push
+recovery"). In single support :class:`InStepAdjustment` therefore, every control period,
 
 1. filters the DCM error :math:`e = \\xi_{meas} - \\xi_{ref}` (time constant
    ``filter_s``) and starts adjusting once it exceeds the ankles' reach (hysteresis: once
@@ -16,8 +16,8 @@ step"). In single support :class:`InStepAdjustment` therefore, every control per
    out), **lands earlier** (step timing): the DCM error grows by
    :math:`e^{\\omega T}` less, and the reference DCM has gone less far, so the landing
    needed is :math:`p' = p + \\Delta(T') + \\xi_{ref}(t + T') - \\xi_{ref}(t_{td})`
-   (the landing keeps its place relative to the DCM at touchdown; method.md, "Stepping
-   in time"). The remaining time :math:`T'` is the longest in
+   (the landing keeps its place relative to the DCM at touchdown; docs/method.md, "Push
+   recovery"). The remaining time :math:`T'` is the longest in
    ``[min_time_to_touchdown_s, T]`` whose landing is feasible, found by bisection: the
    timing is clipped like the place. The swing's height and yaw follow the pattern's on
    a clock sped up to touch down at the new time (:meth:`swing_clock_s`), and the loop

@@ -62,8 +62,8 @@ def body_targets(
     a new CoM height, :func:`height_offset_m`).
 
     The pelvis follows the cart: :math:`p_{pelvis} = c - R_z(\\psi)\\, r_{com/pelvis}`
-    with the CoM offset :math:`r_{com/pelvis}` held constant (method.md, "From the
-    linear inverted pendulum to the multi-body model").
+    with the CoM offset :math:`r_{com/pelvis}` held constant (docs/method.md,
+    "The multi-body correction").
     """
     s = pattern.sampled
     k = min(k, len(pattern.t) - 1)

@@ -13,7 +13,7 @@ adjustment :math:`\\alpha\\,\\varphi(t)` near the start,
 
 with :math:`\\alpha` (one per axis) solved in closed form from one extra tridiagonal
 solve. It is the price of the divergent part of the motion: a change of the future
-footsteps has to be paid for by moving the ZMP now (method.md, "Online generation").
+footsteps has to be paid for by moving the ZMP now (docs/method.md, "The start adjustment").
 """
 
 from __future__ import annotations

@@ -14,7 +14,7 @@ with the plus sign when the left foot swings (Kajita et al., section 4.3.5). So
 ``sy`` is the lateral distance between consecutive feet: the stance width when
 walking straight, and larger then smaller on alternate steps when side-stepping.
 
-Feasibility (method.md, "Feasible footsteps, always"). Every landing is clipped to what
+Feasibility (docs/method.md, "Footsteps, schedule and swing"). Every landing is clipped to what
 one step can do, never refused. The rules are written in the support sole's *outward*
 frame (:class:`PoseInSupport`: forward, lateral towards the landing side, yaw positive
 when the landing foot turns away from the support foot), so one set serves both feet:
