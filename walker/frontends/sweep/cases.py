@@ -58,7 +58,8 @@ def run_case(task: dict[str, Any]) -> dict[str, Any]:
             os.close(fd)
         result = run_scenario(scenario, robot=robot, log_path=log or tmp).as_dict()
         failed = [e["name"] for e in result["expectations"] if not e["passed"]]
-        row |= {k: result[k] for k in ("passed", "fell", "end_reason", "steps", "stabilizer")}
+        row |= {k: result[k] for k in ("passed", "fell", "end_reason", "steps", "stabilizer",
+                                       "stabilizer_kind", "robot")}  # fmt: skip
         row |= {k: result.get(k) for k in METRIC_COLUMNS}
         row |= {
             "failed_expectations": ",".join(failed),
@@ -94,5 +95,5 @@ def failure_line(row: dict[str, Any]) -> str:
 
 _ROW_FIXED = frozenset(
     ("case", "seed", "passed", "fell", "end_reason", "steps", "stabilizer",
-     "failed_expectations", "warnings", "log", "error", *METRIC_COLUMNS)
+     "stabilizer_kind", "robot", "failed_expectations", "warnings", "log", "error", *METRIC_COLUMNS)
 )  # fmt: skip

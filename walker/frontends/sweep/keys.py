@@ -138,3 +138,15 @@ def flatten_table(table: dict[str, Any], prefix: str = "") -> dict[str, Any]:
         else:
             out[full] = value
     return out
+
+
+DIRECTIONS = {0.0: "forward", 90.0: "left", 180.0: "backward", 270.0: "right"}
+"""A push's direction (deg from +x, in the horizontal plane) by name."""
+
+
+def axis_label(key: str, value: Any) -> str:
+    """An axis value as the summary prints it: a push direction by name as well."""
+    if key.endswith(".direction_deg") and isinstance(value, int | float):
+        name = DIRECTIONS.get(float(value) % 360.0)
+        return f"{value:g} ({name})" if name else f"{value:g}"
+    return str(value)

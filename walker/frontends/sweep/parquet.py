@@ -37,6 +37,6 @@ def write_parquet(rows: Sequence[dict[str, Any]], sweep: Sweep, path: Path) -> N
         columns[name] = pa.array(
             [math.nan if r.get(name) is None else float(r[name]) for r in ordered], pa.float64()
         )
-    for name in ("failed_expectations", "warnings", "log", "error"):
+    for name in ("stabilizer_kind", "robot", "failed_expectations", "warnings", "log", "error"):
         column(name, pa.string())
     pq.write_table(pa.table(columns), path)

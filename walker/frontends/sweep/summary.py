@@ -12,7 +12,7 @@ from typing import Any
 from walker.frontends.sweep.cases import survived
 from walker.frontends.sweep.figure import plot_summary
 from walker.frontends.sweep.file import Sweep
-from walker.frontends.sweep.keys import IMPULSE
+from walker.frontends.sweep.keys import IMPULSE, axis_label
 from walker.frontends.sweep.parquet import write_parquet
 
 
@@ -114,18 +114,6 @@ def summarize(
     return summary
 
 
-DIRECTIONS = {0.0: "forward", 90.0: "left", 180.0: "backward", 270.0: "right"}
-"""A push's direction (deg from +x, in the horizontal plane) by name."""
-
-
-def _named(key: str, value: Any) -> str:
-    """An axis value as the summary prints it: a push direction by name as well."""
-    if key.endswith(".direction_deg") and isinstance(value, int | float):
-        name = DIRECTIONS.get(float(value) % 360.0)
-        return f"{value:g} ({name})" if name else f"{value:g}"
-    return str(value)
-
-
 def summary_text(s: dict[str, Any]) -> str:
     lines = [
         f"{s['sweep']}: {s['finished']} of {s['cases']} cases, {s['passed']} passed, "
@@ -134,7 +122,7 @@ def summary_text(s: dict[str, Any]) -> str:
     ]
     for t in s.get("push_tolerance", ()):
         skip = ("axis", "survived_up_to_ns", "first_failure_ns", "complete", "run", "of")
-        group = ", ".join(f"{k}={_named(k, v)}" for k, v in t.items() if k not in skip)
+        group = ", ".join(f"{k}={axis_label(k, v)}" for k, v in t.items() if k not in skip)
         up_to = t["survived_up_to_ns"]
         if not t.get("run", 1):
             lines.append(f"  {group or 'all'}: not run")
