@@ -194,6 +194,38 @@ def _plot_path(png_path: str | os.PathLike[str]) -> Path:
     return path if path.suffix else path.with_name(path.name + ".png")
 
 
+def logged_terrain(log: WalkerLog) -> Any:
+    """The :class:`~walker.terrain.Terrain` of the logged scenario, or ``None`` on the
+    flat floor (or when the scenario cannot be read back)."""
+    from walker.scenario import parse_scenario
+
+    text = log.metadata.get("scenario")
+    if not text:
+        return None
+    try:
+        terrain = parse_scenario(text, log.metadata.get("scenario_path", str(log.path))).terrain
+    except WalkerError:
+        return None
+    return None if terrain.flat else terrain
+
+
+def _plot_heights(ax: Any, t: np.ndarray, states: list[dict[str, Any]], terrain: Any) -> None:
+    """The heights a terrain walk is read by: the ground under the CoM's path, the CoM,
+    and each sole."""
+    com = np.array([s["com"] for s in states], dtype=float)
+    ground = np.asarray(terrain.height_m(com[:, 0], com[:, 1]), dtype=float)
+    ax.fill_between(t, ground.min() - 0.05, ground, step="post", color="0.85", lw=0,
+                    label="ground under the CoM")  # fmt: skip
+    ax.plot(t, com[:, 2], color=COLORS["com"], lw=1.5, label="CoM measured")
+    for side in ("left", "right"):
+        z = np.array([s["feet"][side]["pos"][2] for s in states], dtype=float)
+        ax.plot(t, z, color=COLORS[side], lw=1.0, label=f"{side} sole")
+    ax.set_ylabel("z in world (m)")
+    ax.set_title("heights: ground, CoM and soles", fontsize=10, loc="left")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8, ncol=4, loc="upper left")
+
+
 def plot_report(log: WalkerLog, png_path: str | os.PathLike[str]) -> Path:
     """Draw a run into a figure, the first thing a walking engineer reads.
 
@@ -251,15 +283,20 @@ def plot_report(log: WalkerLog, png_path: str | os.PathLike[str]) -> Path:
     falls = [float(e["t"]) for e in log.events if e.get("kind") == "fall"]
     ends = [e for e in log.events if e.get("kind") == "end"]
 
-    fig = plt.figure(figsize=(16, 11), layout="constrained")
-    grid = fig.add_gridspec(4, 2, width_ratios=(1.25, 1.0), height_ratios=(1.0, 1.0, 0.8, 0.55))
+    terrain = logged_terrain(log)
+    ratios = (1.0, 1.0, 0.8, 0.55) if terrain is None else (1.0, 1.0, 0.8, 0.8, 0.55)
+    fig = plt.figure(figsize=(16, 11 if terrain is None else 13), layout="constrained")
+    grid = fig.add_gridspec(len(ratios), 2, width_ratios=(1.25, 1.0), height_ratios=ratios)
     ax_x = fig.add_subplot(grid[0, 0])
     ax_y = fig.add_subplot(grid[1, 0], sharex=ax_x)
     ax_err = fig.add_subplot(grid[2, 0], sharex=ax_x)
-    ax_contact = fig.add_subplot(grid[3, 0], sharex=ax_x)
-    ax_ground = fig.add_subplot(grid[:3, 1])
-    ax_text = fig.add_subplot(grid[3, 1])
-    time_axes = (ax_x, ax_y, ax_err, ax_contact)
+    ax_height = None if terrain is None else fig.add_subplot(grid[3, 0], sharex=ax_x)
+    ax_contact = fig.add_subplot(grid[len(ratios) - 1, 0], sharex=ax_x)
+    ax_ground = fig.add_subplot(grid[: len(ratios) - 1, 1])
+    ax_text = fig.add_subplot(grid[len(ratios) - 1, 1])
+    time_axes = tuple(a for a in (ax_x, ax_y, ax_err, ax_height, ax_contact) if a is not None)
+    if ax_height is not None and terrain is not None:
+        _plot_heights(ax_height, t, states, terrain)
 
     truncated = " (log truncated)" if log.truncated else ""
     end_reason = metrics["end_reason"] or "no end event"
