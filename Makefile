@@ -110,8 +110,11 @@ test-latest:
 	$(PYTHON) -m venv $(LATEST)
 	$(LATEST)/bin/pip install --quiet --disable-pip-version-check --upgrade -e '.[test]'
 	$(LATEST)/bin/pip install --quiet --disable-pip-version-check --no-deps -e examples/ankle_zmp_stabilizer
-	$(LATEST)/bin/pip freeze --exclude-editable > $(LATEST)/versions.txt
-	diff <(grep -o '^[A-Za-z0-9_.-]*==[^ ]*' $(LOCK)) $(LATEST)/versions.txt || true
+	$(LATEST)/bin/pip freeze --all --exclude-editable | grep -v '^pip==' \
+		| tr 'A-Z_' 'a-z-' | sort > $(LATEST)/versions.txt
+	@echo "newest releases against the lock (< lock, > newest; nothing: the same):"
+	diff <(grep -o '^[A-Za-z0-9_.-]*==[^ ]*' $(LOCK) | tr 'A-Z_' 'a-z-' | sort) \
+		$(LATEST)/versions.txt || true
 	MUJOCO_GL=egl $(LATEST)/bin/python -m pytest -q
 
 # The wheel, with the robots and scenarios inside (tests/sim/test_wheel.py installs it).

@@ -235,3 +235,19 @@ def test_without_a_gamepad_one_line_says_what_was_looked_for(tmp_path) -> None:
     assert "\n" not in found.message
     # Without evdev it says so; with it, it names the device it tried.
     assert "evdev" in found.message or "event99" in found.message
+
+
+def test_the_quit_key_ends_a_headless_drive_early(tmp_path) -> None:  # noqa: ANN001
+    import json
+
+    from walker.cli.main import main
+
+    script = tmp_path / "events.json"
+    script.write_text(json.dumps([{"period": 5, "kind": "key", "code": "END"}]))
+    log = tmp_path / "drive.mcap"
+    assert main(["drive", "--headless", "--script", str(script), "--duration", "60",
+                 "--log", str(log)]) == 0  # fmt: skip
+    from walker.logs.reader import read_log
+
+    states = read_log(log).states
+    assert states and states[-1]["t"] < 1.0  # quit at period 5, not after 60 s

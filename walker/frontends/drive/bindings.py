@@ -32,6 +32,7 @@ class Action(enum.Enum):
     PAUSE = "pause / resume the simulation"
     RESET = "reset to standing (a new take: new log and record files)"
     HELP = "show / hide this help"
+    QUIT = "quit: end the drive and close the viewer (the log and record are kept)"
 
 
 KEY_CODES: dict[str, int] = {
@@ -48,6 +49,7 @@ KEY_CODES: dict[str, int] = {
     "8": 56,
     "9": 57,
     "F8": 297,
+    "END": 269,
 }
 """GLFW key codes of the keys the drive uses, by name."""
 
@@ -88,6 +90,7 @@ KEYS: tuple[Binding, ...] = (
     Binding(KEY_CODES["SPACE"], "Space", Action.PAUSE),
     Binding(KEY_CODES["HOME"], "Home", Action.RESET),
     Binding(KEY_CODES["F8"], "F8", Action.HELP),
+    Binding(KEY_CODES["END"], "End", Action.QUIT),
 )
 """The keyboard, in the order the help lists it."""
 

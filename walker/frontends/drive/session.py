@@ -129,6 +129,8 @@ class DriveSession:
         self.take = 0
         self.takes: list[TakeSummary] = []
         self.paused = False
+        self.quit_requested = False
+        """Set by the quit key: the viewer's loop ends the drive as a closed window."""
         self.show_help = True
         self.last_record: ControlPeriod | None = None
         self.closed = False
@@ -213,6 +215,8 @@ class DriveSession:
                 self.show_help = not self.show_help
             elif action is Action.RESET:
                 self.reset()
+            elif action is Action.QUIT:
+                self.quit_requested = True
             elif action in _PUSH_ANGLE_RAD:
                 self._pending_pushes.append(action)
         if self.paused or self.episode.end is not None:
@@ -295,6 +299,8 @@ def run_drive(
             if reason is not None:
                 return session.close(reason)
             session.advance(source.poll(tick))
+            if session.quit_requested:
+                break
     except BaseException as exc:
         session.close(EndReason.ERROR, " ".join(str(exc).split()) or type(exc).__name__)
         raise

@@ -260,7 +260,7 @@ def drive_in_viewer(
     reason = EndReason.CLOSED
     begin = next_frame = time.perf_counter()
     try:
-        while handle.is_running():
+        while handle.is_running() and not session.quit_requested:
             signal_reason = interrupted()
             if signal_reason is not None:
                 reason = signal_reason
