@@ -251,3 +251,19 @@ def test_the_quit_key_ends_a_headless_drive_early(tmp_path) -> None:  # noqa: AN
 
     states = read_log(log).states
     assert states and states[-1]["t"] < 1.0  # quit at period 5, not after 60 s
+
+
+def test_an_unreachable_display_is_one_line_before_any_window(
+    tmp_path,
+    monkeypatch,
+    capsys,  # noqa: ANN001
+) -> None:
+    from walker.cli.main import main
+
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("DISPLAY", ":77")
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    assert main(["drive"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "DISPLAY=:77: no X server answers there" in err[0]
+    assert not (tmp_path / "MUJOCO_LOG.TXT").exists() and not (tmp_path / "logs").exists()
