@@ -187,3 +187,19 @@ def test_a_drive_on_terrain_climbs_it_and_its_record_replays_on_it(robot, tmp_pa
     replayed = _states(tmp_path / "again.mcap")
     for name, values in states.items():
         assert np.abs(values - replayed[name]).max() <= STATE_TOLERANCE_M, name
+
+
+def test_the_overlay_says_when_the_scenarios_max_steps_are_taken(robot, tmp_path: Path) -> None:
+    from walker.frontends.drive.overlay import Pacing, status_text
+
+    session = _session(robot, tmp_path, "limited")
+    session.sim.planner.max_steps = 2
+    source = ScriptedSource([key("ENTER", 5), key("UP", 5)])
+    seen = []
+    for tick in range(700):
+        session.advance(source.poll(tick))
+        seen.append(status_text(session, Pacing())[1].splitlines())
+    session.close()
+    texts = [" ".join(lines) for lines in seen]
+    assert any("walking (step 1 of 2)" in t for t in texts)
+    assert "the scenario's max_steps (2) are taken" in texts[-1]

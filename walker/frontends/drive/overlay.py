@@ -43,12 +43,16 @@ def status_text(session: DriveSession, pacing: Pacing) -> tuple[str, str]:
         The left (names) and right (values) columns, one line each.
     """
     controls = session.controls
+    planner = session.sim.planner
+    limit = planner.max_steps
     if not controls.started:
         walk = "standing (Enter walks)"
     elif not controls.walking:
         walk = "stop: closing the feet, standing"
+    elif limit is not None and planner.steps_taken >= limit:
+        walk = f"standing: the scenario's max_steps ({limit}) are taken"
     else:
-        walk = "walking"
+        walk = "walking" if limit is None else f"walking (step {planner.steps_taken} of {limit})"
     command = (
         f"sx {controls.sx_m:+.2f} m  sy {controls.sy_m:.2f} m  "
         f"stheta {controls.stheta_deg:+.0f} deg"
