@@ -203,3 +203,26 @@ def test_the_overlay_says_when_the_scenarios_max_steps_are_taken(robot, tmp_path
     texts = [" ".join(lines) for lines in seen]
     assert any("walking (step 1 of 2)" in t for t in texts)
     assert "the scenario's max_steps (2) are taken" in texts[-1]
+
+
+def test_a_push_is_drawn_as_an_arrow_into_the_pushed_body(robot, tmp_path: Path) -> None:
+    import mujoco
+
+    from walker.frontends.drive.viewer import active_pushes, draw_markers
+
+    session = _session(robot, tmp_path, "arrow")
+    source = ScriptedSource([key("8", 40)])  # a push along the heading (+x) at period 40
+    for tick in range(45):
+        session.advance(source.poll(tick))
+    (push,) = active_pushes(session)
+    scene = mujoco.MjvScene(robot.model, maxgeom=200)
+    draw_markers(scene, session)
+    kinds = [scene.geoms[i].type for i in range(scene.ngeom)]
+    assert mujoco.mjtGeom.mjGEOM_ARROW in kinds
+    arrow = scene.geoms[kinds.index(mujoco.mjtGeom.mjGEOM_ARROW)]
+    pelvis = session.sim.data.xpos[robot.model.body(push.body).id]
+    # It starts 1 mm a newton behind the body, against the force, and ends at the body.
+    start = pelvis - 1e-3 * np.asarray(push.force_n)
+    np.testing.assert_allclose(np.asarray(arrow.pos), start, atol=1e-5)
+    assert push.force_n[0] > 0
+    session.close()

@@ -10,8 +10,10 @@ the simulation: the drive is exactly its recorded commands and pushes.
 Drawn into ``handle.user_scn`` beyond the robot: the next three planned footsteps
 (blue left, orange right), the planned ZMP (green) and the measured ZMP (red), the
 CoM (yellow, with a line down to a disc on the ground) and the measured support polygon
-(white). The text overlay (:mod:`.overlay`) gives the command, the ZMP error, the
-support phase and the real-time factor, and says when the loop falls behind.
+(white), and a magenta arrow into the body a push acts on, 1 mm a newton. The measured
+ZMP is a disc with a post, seen past the feet. The text overlay (:mod:`.overlay`) gives
+the command, the ZMP error, the support phase and the real-time factor, and says when
+the loop falls behind.
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from walker.control.episode import Push
 from walker.control.records import EndReason
 from walker.frontends.drive.events import EventSource
 from walker.frontends.drive.overlay import Pacing, help_text, status_text
@@ -48,6 +51,7 @@ _RGBA = {
     "zmp_measured": (1.0, 0.1, 0.1, 1.0),
     "com": (1.0, 0.9, 0.1, 1.0),
     "polygon": (1.0, 1.0, 1.0, 1.0),
+    "push": (1.0, 0.0, 1.0, 1.0),
 }
 
 
@@ -87,6 +91,14 @@ class _Scene:
             np.array(rgba, dtype=np.float32),
         )
 
+    def arrow(self, a: np.ndarray, b: np.ndarray, rgba: tuple[float, ...]) -> None:
+        geom = self._next()
+        if geom is None:
+            return
+        mujoco.mjv_initGeom(geom, mujoco.mjtGeom.mjGEOM_ARROW, np.zeros(3), np.zeros(3),
+                            np.eye(3).ravel(), np.array(rgba, dtype=np.float32))  # fmt: skip
+        mujoco.mjv_connector(geom, mujoco.mjtGeom.mjGEOM_ARROW, 0.02, a, b)
+
     def line(self, a: np.ndarray, b: np.ndarray, rgba: tuple[float, ...], width: float) -> None:
         geom = self._next()
         if geom is None:
@@ -100,6 +112,12 @@ class _Scene:
             np.array(rgba, dtype=np.float32),
         )
         mujoco.mjv_connector(geom, mujoco.mjtGeom.mjGEOM_LINE, width, a, b)
+
+
+def active_pushes(session: DriveSession) -> list[Push]:
+    """The pushes acting now (a drive's pushes last a fraction of a second)."""
+    t_s = session.sim.time_s
+    return [p for p in session.episode.pushes if p.t_s <= t_s < p.t_s + p.duration_s]
 
 
 def draw_markers(scene: mujoco.MjvScene, session: DriveSession) -> None:
@@ -125,9 +143,16 @@ def draw_markers(scene: mujoco.MjvScene, session: DriveSession) -> None:
     zmp = record.zmp_planned_xy
     markers.add(sphere, (0.022, 0, 0), np.array([zmp[0], zmp[1], 0.01]), _RGBA["zmp_planned"])
     measured = record.zmp_measured_xy
-    if measured is not None:
-        point = np.array([measured[0], measured[1], 0.01])
-        markers.add(sphere, (0.018, 0, 0), point, _RGBA["zmp_measured"])
+    if measured is not None:  # a disc on the floor and a short post: seen past the feet
+        point = np.array([measured[0], measured[1], 0.0])
+        markers.add(mujoco.mjtGeom.mjGEOM_CYLINDER, (0.03, 0.002, 0), point + [0, 0, 0.008],
+                    _RGBA["zmp_measured"])  # fmt: skip
+        markers.line(point, point + [0, 0, 0.12], _RGBA["zmp_measured"], 4.0)
+    for push in active_pushes(session):
+        # An arrow into the pushed body, its length 1 mm a newton (10 cm for 100 N).
+        body = sim.data.xpos[session.robot.model.body(push.body).id]
+        force = np.asarray(push.force_n, float)
+        markers.arrow(body - 1e-3 * force, body, _RGBA["push"])
     com = record.p_world_com
     markers.add(sphere, (0.035, 0, 0), com, _RGBA["com"])
     # The CoM is inside the body: its ground projection, a disc, is what one sees.
