@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import mujoco
+import numpy as np
 import pytest
 
 import walker
@@ -253,9 +254,21 @@ def test_signal_ends_the_run_with_a_closed_log(
     assert 0.0 < read.states[-1]["t"] < STAND_FOR_SIGNAL_S
 
 
-def test_video(tmp_path: Path, robot: RobotModel) -> None:
+def _marker_pixels(video: Path) -> int:
+    """Pixels of the last frame in the ZMP markers' red or green."""
+    import imageio.v3 as iio
+
+    last = np.asarray(iio.imread(video, index=None)[-1]).astype(int)
+    r, g, b = last[..., 0], last[..., 1], last[..., 2]
+    return int((((r > 150) & (g < 80) & (b < 80)) | ((g > 150) & (r < 100) & (b < 100))).sum())
+
+
+def test_video(tmp_path: Path, robot: RobotModel, monkeypatch: pytest.MonkeyPatch) -> None:
     pytest.importorskip("imageio")
     pytest.importorskip("imageio_ffmpeg")
+    import imageio.v3 as iio
+
+    import walker.frontends.video as video_module
     from walker.errors import WalkerError
     from walker.frontends.run import run_scenario
     from walker.scenario import load_scenario
@@ -270,6 +283,15 @@ def test_video(tmp_path: Path, robot: RobotModel) -> None:
         raise
     assert result.passed
     assert video.stat().st_size > 0
+    first = np.asarray(iio.imread(video, index=None)[0])
+    # The time stamp: white text on a black box in the top left corner.
+    corner = first[4:22, 4:200]
+    assert (corner.min(axis=-1) > 200).sum() > 50 and (corner.max(axis=-1) < 40).sum() > 500
+    # The ZMP markers: compared with the same frame drawn without them (a sole is red too).
+    plain = tmp_path / "plain.mp4"
+    monkeypatch.setattr(video_module, "_add_zmp_markers", lambda scene, record: None)
+    run_scenario(scenario, robot=robot, log_path=tmp_path / "p.mcap", video_path=plain)
+    assert _marker_pixels(video) > _marker_pixels(plain) + 20
 
 
 def test_error_in_the_loop_is_logged_and_raised(

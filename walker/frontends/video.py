@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import mujoco
+import numpy as np
 
 from walker.control.episode import Push
 from walker.control.records import ControlPeriod, EpisodeEnd
@@ -73,7 +74,8 @@ class VideoRecorder:
             return
         self.camera.lookat[:] = self.data.xpos[self.robot.pelvis_body]
         self.renderer.update_scene(self.data, camera=self.camera)
-        self.writer.append_data(self.renderer.render())
+        _add_zmp_markers(self.renderer.scene, record)
+        self.writer.append_data(_stamped(self.renderer.render(), record.t_s))
         self.frames += 1
         self.next_frame_s = self.frames / VIDEO_FPS
 
@@ -86,6 +88,38 @@ class VideoRecorder:
             self.writer.close()
         finally:
             self.renderer.close()
+
+
+def _add_zmp_markers(scene: mujoco.MjvScene, record: ControlPeriod) -> None:
+    """The planned ZMP (green) and the measured one (red): a disc on the floor and a
+    post above it, seen between and past the feet."""
+    points = [(record.zmp_planned_xy, (0.1, 0.9, 0.2, 1.0))]
+    if record.zmp_measured_xy is not None:
+        points.append((record.zmp_measured_xy, (1.0, 0.1, 0.1, 1.0)))
+    for xy, rgba in points:
+        if scene.ngeom + 2 > scene.maxgeom:
+            return
+        color = np.array(rgba, dtype=np.float32)
+        base = np.array([xy[0], xy[1], 0.004])
+        disc, post = scene.geoms[scene.ngeom], scene.geoms[scene.ngeom + 1]
+        mujoco.mjv_initGeom(disc, mujoco.mjtGeom.mjGEOM_CYLINDER, np.array([0.03, 0.002, 0.0]),
+                            base, np.eye(3).ravel(), color)  # fmt: skip
+        mujoco.mjv_initGeom(post, mujoco.mjtGeom.mjGEOM_CAPSULE, np.zeros(3), np.zeros(3),
+                            np.eye(3).ravel(), color)  # fmt: skip
+        mujoco.mjv_connector(post, mujoco.mjtGeom.mjGEOM_CAPSULE, 0.008, base, base + [0, 0, 0.6])
+        scene.ngeom += 2
+
+
+def _stamped(frame: np.ndarray, t_s: float) -> np.ndarray:
+    """The frame with its simulated time written in its top left corner."""
+    from PIL import Image, ImageDraw
+
+    image = Image.fromarray(frame)
+    draw = ImageDraw.Draw(image)
+    text = f"t = {t_s:6.2f} s   ZMP planned (green), measured (red)"
+    draw.rectangle((4, 4, 12 + 6 * len(text), 22), fill=(0, 0, 0))
+    draw.text((8, 8), text, fill=(255, 255, 255))
+    return np.asarray(image)
 
 
 def _gl_message(exc: Exception) -> str:
