@@ -13,6 +13,7 @@ EXIT_OK = 0
 EXIT_FAILED = 1  # an expectation failed or the robot fell
 EXIT_BAD_INPUT = 2  # bad scenario, bad log path, bad log file, bad model
 EXIT_INTERNAL = 3  # an unexpected exception: a bug in walker (the log is still closed)
+EXIT_PLUGIN = 4  # an installed component (a plugin) failed to load or raised (the log is closed)
 EXIT_SIGINT = 130  # 128 + SIGINT: Ctrl-C stopped the run (or the sweep)
 EXIT_SIGTERM = 143  # 128 + SIGTERM: a scheduler, a CI timeout or `kill` stopped it
 EXIT_BY_END_REASON = {"sigint": EXIT_SIGINT, "sigterm": EXIT_SIGTERM}
@@ -89,3 +90,10 @@ class ActionError(WalkerError, ValueError):
 class UnknownComponentError(ConfigError):
     """A component (stabilizer, pattern generator, push recovery) named in a scenario or
     on the command line is not installed; the message lists the installed ones."""
+
+
+class PluginError(WalkerError):
+    """An installed component of another package failed: its entry point does not load,
+    or it raised. The message names the stage, the name and where it comes from."""
+
+    exit_code = EXIT_PLUGIN

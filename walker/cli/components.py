@@ -12,14 +12,17 @@ def cmd_components(args: argparse.Namespace) -> int:
     from walker.components.registry import REGISTRIES
 
     listing = {
-        key: {name: registry.origin(name) for name in registry.names()}
+        key: {
+            name: {"from": registry.origin(name), "status": registry.status(name)}
+            for name in registry.names()
+        }
         for key, registry in REGISTRIES.items()
     }
     if args.json:
         print_json(listing)
         return EXIT_OK
-    rows: list[tuple[str, ...]] = [("stage", "name", "from")]
+    rows: list[tuple[str, ...]] = [("stage", "name", "from", "status")]
     for key, names in listing.items():
-        rows += [(key, name, origin) for name, origin in names.items()]
+        rows += [(key, name, item["from"], item["status"]) for name, item in names.items()]
     print(table(rows))
     return EXIT_OK

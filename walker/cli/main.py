@@ -8,7 +8,7 @@ import traceback
 from collections.abc import Sequence
 
 from walker.cli.parser import build_parser
-from walker.errors import EXIT_INTERNAL, EXIT_OK, EXIT_SIGINT, WalkerError
+from walker.errors import EXIT_INTERNAL, EXIT_OK, EXIT_PLUGIN, EXIT_SIGINT, WalkerError
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -37,13 +37,28 @@ def main(argv: Sequence[str] | None = None) -> int:
             traceback.print_exc()
         print("walker: interrupted", file=sys.stderr)
         return EXIT_SIGINT
-    except Exception as exc:  # a bug in walker: still one line, unless --debug
+    except Exception as exc:  # a bug in walker, or in a plugin: still one line, unless --debug
         if debug:
             traceback.print_exc()
         parts = [f"{type(exc).__name__}: {exc}", *getattr(exc, "__notes__", ())]
         message = " ".join("; ".join(parts).split())
+        plugin = _plugin_of(exc)
+        if plugin is not None:
+            print(f"walker: error: the {plugin} raised {message} (--debug shows the "
+                  "traceback)", file=sys.stderr)  # fmt: skip
+            return EXIT_PLUGIN
         print(f"walker: internal error: {message} (--debug shows the traceback)", file=sys.stderr)
         return EXIT_INTERNAL
+
+
+def _plugin_of(exc: BaseException) -> str | None:
+    """The plugin whose code raised ``exc``, if any (walker's own code: ``None``)."""
+    try:
+        from walker.components.registry import plugin_in_traceback
+
+        return plugin_in_traceback(exc.__traceback__)
+    except Exception:  # the registry itself is not readable: walker's error, not theirs
+        return None
 
 
 def _broken_pipe() -> int:

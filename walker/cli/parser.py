@@ -56,7 +56,7 @@ def build_parser() -> argparse.ArgumentParser:
         prog="walker",
         description="A MuJoCo testbed for closed-loop ZMP-based biped walking.",
         epilog="Exit codes: 0 passed, 1 failed, fell or diverged, 2 bad input, 3 internal "
-        "error, 130 SIGINT, 143 SIGTERM.",
+        "error, 4 a plugin failed to load or raised, 130 SIGINT, 143 SIGTERM.",
     )
     parser.add_argument("--version", action="version", version=version_line())
     parser.add_argument("--debug", action="store_true", help="show tracebacks of errors")

@@ -26,12 +26,14 @@ Example, in a plugin's ``pyproject.toml``::
 from __future__ import annotations
 
 import functools
+import traceback
 from collections.abc import Mapping
 from dataclasses import dataclass
 from importlib.metadata import EntryPoint, entry_points
+from types import TracebackType
 from typing import Any
 
-from walker.errors import UnknownComponentError
+from walker.errors import PluginError, UnknownComponentError
 
 
 @dataclass(frozen=True)
@@ -76,8 +78,32 @@ class Registry:
         Raises:
             UnknownComponentError: No component of that name is installed (one line
                 that lists the installed ones).
+            PluginError: Another package's entry point does not load (its module or
+                attribute is missing, or importing it raised).
         """
-        return _load(self._entry_point(name))
+        ep = self._entry_point(name)
+        if name in self.builtins:
+            return _load(ep)
+        try:
+            return _load(ep)
+        except Exception as exc:
+            message = " ".join(str(exc).split()) or type(exc).__name__
+            raise PluginError(
+                f"{self.stage} {name!r} ({self.origin(name)}) does not load: "
+                f"{type(exc).__name__}: {message}"
+            ) from exc
+
+    def status(self, name: str) -> str:
+        """``"ok"`` when ``name``'s factory loads, else ``"broken: <why>"``."""
+        try:
+            self.factory(name)
+        except PluginError as err:
+            return "broken: " + str(err).split(" does not load: ", 1)[-1]
+        return "ok"
+
+    def plugins(self) -> dict[str, EntryPoint]:
+        """The installed components that are not walker's own, by name."""
+        return {n: ep for n, ep in self._entry_points().items() if n not in self.builtins}
 
     def check(self, name: str) -> None:
         """Raise :class:`UnknownComponentError` unless ``name`` is installed (imports
@@ -141,3 +167,22 @@ PUSH_RECOVERIES = Registry(
 
 REGISTRIES = {"stabilizer": STABILIZERS, "generator": GENERATORS, "push_recovery": PUSH_RECOVERIES}
 """Every registry, by the scenario key that chooses from it."""
+
+
+def plugin_in_traceback(tb: TracebackType | None) -> str | None:
+    """The plugin an exception came from: the innermost frame of the traceback whose
+    module belongs to another package's component, as ``"stabilizer 'ankle_zmp'
+    (ankle_zmp_stabilizer:AnkleZmpStabilizer ...)"``; ``None`` when no plugin's code is
+    in it (walker's own code raised)."""
+    owners: dict[str, str] = {}
+    for registry in REGISTRIES.values():
+        for name, ep in registry.plugins().items():
+            package = ep.value.split(":")[0].split(".")[0]
+            owners.setdefault(package, f"{registry.stage} {name!r} ({registry.origin(name)})")
+    found = None
+    for frame, _ in traceback.walk_tb(tb):
+        module = str(frame.f_globals.get("__name__", ""))
+        owner = owners.get(module.split(".")[0])
+        if owner is not None:
+            found = owner
+    return found
