@@ -49,9 +49,9 @@ def check_file(path: str, kind: str, robot: str | None) -> str:
     """
     if kind == "robot":
         from walker.model import RobotModel
-        from walker.robots import find_description
+        from walker.robots import find_description, is_robot_path
 
-        where = path if ("/" in path or path.endswith("robot.toml")) else f"./{path}"
+        where = path if is_robot_path(path) else f"./{path}"  # a folder named like a robot
         model = RobotModel(robot=find_description(where))
         return f"robot {model.name}, {len(model.joint_names)} leg joints, model built"
     if kind == "script":

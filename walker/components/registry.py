@@ -87,10 +87,8 @@ class Registry:
         try:
             return _load(ep)
         except Exception as exc:
-            message = " ".join(str(exc).split()) or type(exc).__name__
             raise PluginError(
-                f"{self.stage} {name!r} ({self.origin(name)}) does not load: "
-                f"{type(exc).__name__}: {message}"
+                f"{self.stage} {name!r} ({self.origin(name)}) does not load: {_why(exc)}"
             ) from exc
 
     def status(self, name: str) -> str:
@@ -98,7 +96,7 @@ class Registry:
         try:
             self.factory(name)
         except PluginError as err:
-            return "broken: " + str(err).split(" does not load: ", 1)[-1]
+            return f"broken: {_why(err.__cause__ or err)}"
         return "ok"
 
     def plugins(self) -> dict[str, EntryPoint]:
@@ -120,6 +118,11 @@ def _installed(group: str, builtins: tuple[tuple[str, str], ...]) -> dict[str, E
     for name, value in builtins:
         found[name] = EntryPoint(name, value, group)
     return found
+
+
+def _why(exc: BaseException) -> str:
+    """An exception in one line: ``ModuleNotFoundError: No module named 'x'``."""
+    return f"{type(exc).__name__}: {' '.join(str(exc).split()) or type(exc).__name__}"
 
 
 @functools.cache
